@@ -1,0 +1,1 @@
+"""Plant construction, diagram wiring, scenarios, simulation, metrics, reports and the CLI."""

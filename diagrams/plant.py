@@ -1,0 +1,62 @@
+"""Plant construction: the arm of ``urdf/heavy_long_arm.urdf`` and its payload in a DiagramBuilder."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+
+from systems.kinematics import JOINT_NAMES, Q_HOME
+
+URDF = Path(__file__).resolve().parents[1] / "urdf" / "heavy_long_arm.urdf"
+DEFAULT_TIME_STEP = 1e-3
+PAYLOAD_BODY = "payload"
+PAYLOAD_WELD = "payload_weld"
+
+
+def add_arm(plant: MultibodyPlant):
+    """Parses the arm into ``plant``, welds its base to the world and makes home the default position.
+
+    Drake's zero would put q2 outside its range, so every joint's default is the paper's home
+    q = [0, pi, -pi/2, 0.42, 10.16485, -pi/2].  Returns the model instance.
+    """
+    (model,) = Parser(plant).AddModels(str(URDF))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model))
+    for name, q0 in zip(JOINT_NAMES, Q_HOME):
+        plant.GetJointByName(name, model).set_default_positions([q0])
+    return model
+
+
+def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP):
+    """Adds the arm and its payload to ``builder`` (a new one when None).
+
+    ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.
+    Returns (builder, plant, scene_graph); the plant is finalized.
+    """
+    builder = builder or DiagramBuilder()
+    config = MultibodyPlantConfig(time_step=time_step)
+    if time_step > 0:
+        config.discrete_contact_approximation = "sap"
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    add_arm(plant)
+    plant.Finalize()
+    return builder, plant, scene_graph
+
+
+def make_model_plant() -> MultibodyPlant:
+    """A continuous, finalized plant without a scene graph: a controller's internal model."""
+    plant = MultibodyPlant(time_step=0.0)
+    add_arm(plant)
+    plant.Finalize()
+    return plant
+
+
+def set_payload_mass(plant: MultibodyPlant, context, mass: float) -> None:
+    """Sets the payload's mass [kg] in ``context`` (its centre of mass and unit inertia are kept)."""
+    plant.GetBodyByName(PAYLOAD_BODY).SetMass(context, float(mass))
+
+
+def payload_mass(plant: MultibodyPlant, context=None) -> float:
+    body = plant.GetBodyByName(PAYLOAD_BODY)
+    return body.default_mass() if context is None else body.get_mass(context)
