@@ -1,6 +1,7 @@
 """Plant construction: the arm of ``urdf/heavy_long_arm.urdf`` and its payload in a DiagramBuilder."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 from pydrake.multibody.parsing import Parser
@@ -15,13 +16,32 @@ PAYLOAD_BODY = "payload"
 PAYLOAD_WELD = "payload_weld"
 
 
-def add_arm(plant: MultibodyPlant):
+def urdf_text(payload_mass: float | None = None) -> str:
+    """The arm's URDF, with the payload's mass [kg] (and inertia, scaled alike) replaced when given."""
+    text = URDF.read_text()
+    if payload_mass is None:
+        return text
+    start = text.index('<link name="payload">')
+    end = text.index("</link>", start)
+    block = text[start:end]
+    m0 = float(re.search(r'<mass value="([^"]+)"', block).group(1))
+    ratio = float(payload_mass) / m0
+    block = re.sub(r'<mass value="[^"]+"', f'<mass value="{float(payload_mass):.17g}"', block)
+    block = re.sub(r'(i[xyz]{2})="([^"]+)"', lambda m: f'{m.group(1)}="{float(m.group(2)) * ratio:.17g}"', block)
+    return text[:start] + block + text[end:]
+
+
+def add_arm(plant: MultibodyPlant, payload_mass: float | None = None):
     """Parses the arm into ``plant``, welds its base to the world and makes home the default position.
 
     Drake's zero would put q2 outside its range, so every joint's default is the paper's home
-    q = [0, pi, -pi/2, 0.42, 10.16485, -pi/2].  Returns the model instance.
+    q = [0, pi, -pi/2, 0.42, 10.16485, -pi/2].  ``payload_mass`` [kg] replaces the URDF's payload
+    mass (a controller's belief about the load; 0 leaves the load out).  Returns the model instance.
     """
-    (model,) = Parser(plant).AddModels(str(URDF))
+    if payload_mass is None:
+        (model,) = Parser(plant).AddModels(str(URDF))
+    else:
+        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass), "urdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model))
     for name, q0 in zip(JOINT_NAMES, Q_HOME):
         plant.GetJointByName(name, model).set_default_positions([q0])
@@ -44,10 +64,10 @@ def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT
     return builder, plant, scene_graph
 
 
-def make_model_plant() -> MultibodyPlant:
+def make_model_plant(payload_mass: float | None = None) -> MultibodyPlant:
     """A continuous, finalized plant without a scene graph: a controller's internal model."""
     plant = MultibodyPlant(time_step=0.0)
-    add_arm(plant)
+    add_arm(plant, payload_mass)
     plant.Finalize()
     return plant
 

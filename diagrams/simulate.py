@@ -1,0 +1,87 @@
+"""Simulation of one controller on one scenario, and its result object."""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from diagrams.build import build
+from diagrams.scenario import Scenario
+from systems.kinematics import Q_LOWER, Q_UPPER
+
+AXES = ("x", "y", "z")
+LIMIT_SLACK = 1e-3      # m or rad beyond Table 1's range that counts as leaving it
+
+
+@dataclass
+class RunResult:
+    """One run: named time series (rows = samples), metrics, timing and status."""
+    scenario: str
+    controller: str
+    t: np.ndarray
+    series: dict
+    wall_time: float
+    realtime_factor: float
+    status: str = "ok"          # "ok" or "diverged: <reason>"
+    metrics: dict = field(default_factory=dict)
+
+    def tracking_error(self, axis: str) -> np.ndarray:
+        """x_r - x_e of the tool point on axis "x", "y" or "z" [m]."""
+        i = AXES.index(axis)
+        return self.series["x_r"][:, i] - self.series["x_e"][:, i]
+
+    @property
+    def diverged(self) -> bool:
+        return self.status != "ok"
+
+
+def _check(state, sat, t) -> str | None:
+    if not np.all(np.isfinite(state)):
+        return "NaN in the state"
+    q = state[:, :6]
+    lo, hi = q.min(axis=0), q.max(axis=0)
+    bad = np.flatnonzero((lo < Q_LOWER - LIMIT_SLACK) | (hi > Q_UPPER + LIMIT_SLACK))
+    if bad.size:
+        return f"joint {bad[0] + 1} left its range"
+    if sat is not None and t >= 1.0 and sat.any(axis=1).mean() > 0.5:
+        return "actuators saturated more than half of the time"
+    return None
+
+
+def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = False,
+             chunk: float = 0.5, duration: float | None = None) -> RunResult:
+    """Runs ``controller`` on ``scenario`` (its full duration unless ``duration`` is given)."""
+    from diagrams.metrics import compute_metrics
+    T = scenario.duration if duration is None else duration
+    built = build(scenario, controller)
+    sim = Simulator(built.diagram)
+    ctx = sim.get_mutable_context()
+    plant_ctx = built.plant.GetMyMutableContextFromRoot(ctx)
+    built.plant.SetPositions(plant_ctx, np.asarray(scenario.trajectory.q_init, float))
+    sim.Initialize()
+    status = "ok"
+    start = time.perf_counter()
+    t = 0.0
+    while t < T - 1e-12:
+        t = min(t + chunk, T)
+        sim.AdvanceTo(t)
+        log = built.loggers
+        reason = _check(log["state"].FindLog(ctx).data().T[-int(chunk / scenario.time_step) - 1:],
+                        log["saturated"].FindLog(ctx).data().T if "saturated" in log else None, t)
+        if progress:
+            bar = int(30 * t / T)
+            print(f"\r  {controller:<16}[{'#' * bar}{'.' * (30 - bar)}] {t:5.1f}/{T:.1f} s", end="", file=sys.stderr)
+        if reason:
+            status = f"diverged: {reason} at t = {t:.1f} s"
+            break
+    wall = time.perf_counter() - start
+    if progress:
+        print(file=sys.stderr)
+    series = {name: lg.FindLog(ctx).data().T.copy() for name, lg in built.loggers.items()}
+    times = built.loggers["x_r"].FindLog(ctx).sample_times().copy()
+    result = RunResult(scenario.name, controller, times, series, wall, t / wall if wall > 0 else float("inf"), status)
+    result.metrics = compute_metrics(result)
+    return result

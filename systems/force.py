@@ -1,0 +1,108 @@
+"""Force loop (paper eq. 25) and the selection mixer (eq. 26)."""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from systems import kinematics as kin
+
+
+def force_law(F_d, F_e, K_fp):
+    """Eq. (25): F_f = F_d + K_fp (F_d - F_e)."""
+    return F_d + K_fp * (F_d - F_e)
+
+
+def selection_mix(tau_p, tau_f, S, mode: str = "additive"):
+    """Eq. (26) on joint forces.  S is the diagonal (1 = position-controlled joint).
+
+    ``literal``:  tau = S tau_p + (I - S) tau_f, with tau_p = J^T F_p and tau_f = J^T F_f.
+    ``additive``: tau = tau_p + (I - S) tau_f: the force-controlled joints get the force loop on top
+    of the position law.  The position law's model leaves the payload out, and the force loop carries
+    it; the literal form would leave the arm's own weight (92 kN on the lift) unsupported on the
+    force-controlled joints, since F_f is only the end-effector force.
+    """
+    S = np.asarray(S, dtype=float)
+    if mode == "literal":
+        return S * tau_p + (1.0 - S) * tau_f
+    if mode == "additive":
+        return tau_p + (1.0 - S) * tau_f
+    raise ValueError(f"mixing mode must be 'literal' or 'additive', got {mode!r}")
+
+
+def saturate(tau, limits):
+    """Clip at the actuator limits; returns (tau, saturated flags as 0/1)."""
+    clipped = np.clip(tau, -limits, limits)
+    return clipped, (np.abs(tau) > limits).astype(float)
+
+
+class ForceController(LeafSystem):
+    """Eq. (25) on the end-effector force, and its joint forces tau_f = J_v^T F_f.
+
+    Inputs:  F_d (3, N, desired force of the tool on the payload, world frame), F_e (3, N, measured),
+             state (12)
+    Outputs: F_f (3, N), tau_f (6, N or N m: the translational tool Jacobian's transpose times F_f)
+    """
+
+    def __init__(self, K_fp=0.5, frame: str = "tool"):
+        super().__init__()
+        self._K = np.broadcast_to(np.asarray(K_fp, dtype=float), (3,)).copy()
+        self._frame = frame
+        self._F_d = self.DeclareVectorInputPort("F_d", 3)
+        self._F_e = self.DeclareVectorInputPort("F_e", 3)
+        self._state = self.DeclareVectorInputPort("state", 12)
+        self.DeclareVectorOutputPort("F_f", 3, self._calc_F_f)
+        self.DeclareVectorOutputPort("tau_f", 6, self._calc_tau_f)
+
+    def _calc_F_f(self, context, output):
+        output.SetFromVector(force_law(self._F_d.Eval(context), self._F_e.Eval(context), self._K))
+
+    def _calc_tau_f(self, context, output):
+        q = self._state.Eval(context)[:6]
+        F_f = force_law(self._F_d.Eval(context), self._F_e.Eval(context), self._K)
+        output.SetFromVector(kin.geometric_jacobian(q, self._frame)[:3].T @ F_f)
+
+
+class SelectionMixer(LeafSystem):
+    """Eq. (26) with saturation at the actuator limits.
+
+    Inputs:  tau_p (6), tau_f (6)   [N or N m per joint]
+    Outputs: tau (6, saturated), saturated (6: 1 where the actuator hit its limit this step)
+    S defaults to the paper's: joints 1, 2, 6 force-controlled, 3, 4, 5 position-controlled.
+    """
+
+    PAPER_S = (0.0, 0.0, 1.0, 1.0, 1.0, 0.0)
+
+    def __init__(self, effort_limits, S=PAPER_S, mode: str = "additive"):
+        super().__init__()
+        selection_mix(np.zeros(6), np.zeros(6), S, mode)      # validates mode
+        self._S = np.asarray(S, dtype=float)
+        self._limits = np.asarray(effort_limits, dtype=float)
+        self._mode = mode
+        self._tau_p = self.DeclareVectorInputPort("tau_p", 6)
+        self._tau_f = self.DeclareVectorInputPort("tau_f", 6)
+        self.DeclareVectorOutputPort("tau", 6, lambda c, o: o.SetFromVector(self._mix(c)[0]))
+        self.DeclareVectorOutputPort("saturated", 6, lambda c, o: o.SetFromVector(self._mix(c)[1]))
+
+    def _mix(self, context):
+        return saturate(selection_mix(self._tau_p.Eval(context), self._tau_f.Eval(context), self._S, self._mode),
+                        self._limits)
+
+
+def expected_payload_force(xddot_r, mass: float, g: float = 9.81) -> np.ndarray:
+    """F_I = F_d = m (xddot_r + g z): the force the tool must apply to carry a payload of ``mass``
+    along the plan (the tool point's acceleration; the payload's small lever arm is neglected)."""
+    return mass * (np.asarray(xddot_r)[:3] + np.array([0.0, 0.0, g]))
+
+
+class ExpectedForce(LeafSystem):
+    """The force reference of figure 5: F_I (eq. 12) and F_d (eq. 25) for the nominal payload.
+
+    Input: xddot_r (6).  Output: F_d (3, N, world frame).
+    """
+
+    def __init__(self, payload_mass: float, g: float = 9.81):
+        super().__init__()
+        self._m, self._g = float(payload_mass), g
+        self._a = self.DeclareVectorInputPort("xddot_r", 6)
+        self.DeclareVectorOutputPort("F_d", 3, lambda c, o: o.SetFromVector(
+            expected_payload_force(self._a.Eval(c), self._m, self._g)))

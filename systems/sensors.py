@@ -1,0 +1,76 @@
+"""Sensors: end-effector state in task coordinates, and the end-effector force from the payload weld."""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.systems.framework import LeafSystem
+
+from systems import kinematics as kin
+
+
+class EndEffectorState(LeafSystem):
+    """q, v -> x_e, xdot_e in the controllers' task coordinates (systems.kinematics.task_coordinates).
+
+    Inputs:  state (12: q [m, rad], v [m/s, rad/s])
+    Outputs: x_e (6: tool point [m], theta_x, theta_a [rad], sigma [m]), xdot_e (6: their rates)
+    """
+
+    def __init__(self, frame: str = "tool"):
+        super().__init__()
+        self._frame = frame
+        self._state = self.DeclareVectorInputPort("state", 12)
+        self.DeclareVectorOutputPort("x_e", 6, lambda c, o: o.SetFromVector(
+            kin.task_coordinates(self._state.Eval(c)[:6], self._frame)))
+        self.DeclareVectorOutputPort("xdot_e", 6, self._calc_xdot)
+
+    def _calc_xdot(self, context, output):
+        x = self._state.Eval(context)
+        output.SetFromVector(kin.task_jacobian(x[:6], self._frame) @ x[6:])
+
+
+class ForceSensor(LeafSystem):
+    """The measured end-effector force F_e: the payload weld's reaction, rotated into the world frame.
+
+    Sign convention: F_e is the force the arm (tool) applies on the payload, so a payload hanging
+    still reads +m g along world z (4000 N up for the paper's load).
+    A discrete plant's reaction forces are those of its last step; before the first step there is
+    none, and the sensor reports the load at rest, -m_payload g (from the plant's payload and gravity).
+
+    Inputs:  reaction_forces (MultibodyPlant's, one SpatialForce per joint, on the child at Jc, in Jc),
+             body_poses (MultibodyPlant's)
+    Outputs: F_e (3, N, world frame), optionally low-pass filtered with time constant ``tau_filter``
+             [s] (a first-order discrete filter at ``period``; 0 for none)
+    """
+
+    def __init__(self, plant, weld_name: str = "payload_weld", tau_filter: float = 0.0, period: float = 1e-3):
+        super().__init__()
+        joint = plant.GetJointByName(weld_name)
+        self._joint = int(joint.index())
+        self._child = int(joint.child_body().index())
+        self._X_CJc = joint.frame_on_child().GetFixedPoseInBodyFrame()
+        self._at_rest = -joint.child_body().default_mass() * plant.gravity_field().gravity_vector()
+        self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
+        self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self._tau = float(tau_filter)
+        if self._tau > 0:
+            self._alpha = 1.0 - np.exp(-period / self._tau)
+            self.DeclareDiscreteState(self._at_rest)
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+            self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(
+                c.get_discrete_state_vector().value()), prerequisites_of_calc={self.xd_ticket()})
+        else:
+            self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(self.raw(c)))
+
+    def raw(self, context) -> np.ndarray:
+        """The unfiltered force in the world frame [N]."""
+        if context.get_time() <= 0.0:
+            return self._at_rest.copy()
+        F_Jc = self._reaction.Eval(context)[self._joint].translational()
+        R_WC = self._poses.Eval(context)[self._child].rotation()
+        return (R_WC @ self._X_CJc.rotation()).multiply(F_Jc)
+
+    def _update(self, context, discrete_state):
+        y = context.get_discrete_state_vector().value()
+        discrete_state.set_value(y + self._alpha * (self.raw(context) - y))
