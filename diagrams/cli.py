@@ -1,8 +1,9 @@
-"""The ``heavyarm`` command line."""
+"""The ``heavyarm`` command line: model, run, compare."""
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 def _model(args) -> int:
@@ -11,17 +12,70 @@ def _model(args) -> int:
     return 0
 
 
+def _controllers(text):
+    from diagrams.build import CONTROLLERS
+    names = [c for c in text.replace(",", " ").split() if c]
+    for c in names:
+        if c not in CONTROLLERS:
+            raise argparse.ArgumentTypeError(f"unknown controller {c!r} (choose from {', '.join(CONTROLLERS)})")
+    return names
+
+
+def _compare(args) -> int:
+    from diagrams.build import CONTROLLERS
+    from diagrams.report import compare, summary_table
+    from diagrams.scenario import load_scenario
+    scenario = load_scenario(args.scenario)
+    out = Path(args.out or f"reports/{scenario.name}")
+    controllers = args.controllers or list(CONTROLLERS)
+    results = compare(scenario, out, controllers, progress=True, duration=args.duration)
+    print(summary_table(results))
+    print(f"wrote {out}/report.md and report.html")
+    return 0
+
+
+def _run(args) -> int:
+    from diagrams.report import summary_table, write_report
+    from diagrams.scenario import load_scenario
+    from diagrams.simulate import simulate
+    scenario = load_scenario(args.scenario)
+    r = simulate(scenario, args.controller, progress=True, duration=args.duration)
+    print(summary_table({args.controller: r}))
+    if args.out:
+        write_report({args.controller: r}, scenario, Path(args.out))
+        print(f"wrote {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="heavyarm", description=__doc__)
+    from diagrams.build import CONTROLLERS
+    p = argparse.ArgumentParser(prog="heavyarm", description="Hybrid IPSMC control of a heavy long manipulator (Drake)")
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("model", help="print the arm model summary")
     m.set_defaults(func=_model)
+    c = sub.add_parser("compare", help="run every controller on SCENARIO and write the report")
+    c.add_argument("scenario", help="a name from diagrams/scenarios/ or a path to a YAML file")
+    c.add_argument("--out", help="output folder (default reports/<scenario name>)")
+    c.add_argument("--controllers", type=_controllers, help=f"subset of: {' '.join(CONTROLLERS)}")
+    c.add_argument("--duration", type=float, help="simulate this long instead of the scenario's duration [s]")
+    c.set_defaults(func=_compare)
+    r = sub.add_parser("run", help="run one controller on SCENARIO")
+    r.add_argument("scenario")
+    r.add_argument("--controller", default="ipsmc", choices=CONTROLLERS)
+    r.add_argument("--out")
+    r.add_argument("--duration", type=float)
+    r.set_defaults(func=_run)
     return p
 
 
 def main(argv=None) -> int:
+    from diagrams.scenario import ScenarioError
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except ScenarioError as exc:
+        print(f"heavyarm: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -93,6 +93,12 @@ def load_scenario(name_or_path: str) -> Scenario:
     if not path.is_file():
         known = ", ".join(sorted(x.stem for x in SCENARIO_DIR.glob("*.yaml")))
         raise ScenarioError(f"{path}: no such scenario (known: {known})")
+    import yaml
+    try:
+        raw = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+    _typecheck(raw if raw is not None else {}, Scenario, "", str(path))
     try:
         scenario = yaml_load_typed(schema=Scenario, filename=str(path))
     except Exception as exc:   # the yaml loader's own messages name the key
@@ -100,6 +106,37 @@ def load_scenario(name_or_path: str) -> Scenario:
         raise ScenarioError(f"{path}: {msg}") from None
     validate(scenario, str(path))
     return scenario
+
+
+_KINDS = {float: (int, float), int: (int,), bool: (bool,), str: (str,)}
+
+
+def _typecheck(raw, schema, prefix: str, where: str) -> None:
+    """Unknown keys and wrong types, named by their dotted key (before the typed loader runs)."""
+    import typing
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: {prefix.rstrip('.') or '<root>'} = {raw!r}: must be a mapping")
+    hints = typing.get_type_hints(schema)
+    for key, value in raw.items():
+        full = f"{prefix}{key}"
+        if key not in hints:
+            raise ScenarioError(f"{where}: {full} = {value!r}: unknown key (known: {', '.join(hints)})")
+        kind = hints[key]
+        if dataclasses.is_dataclass(kind):
+            _typecheck(value, kind, full + ".", where)
+            continue
+        origin = typing.get_origin(kind)
+        if origin is list:
+            (item,) = typing.get_args(kind)
+            if not isinstance(value, list) or not all(
+                    isinstance(x, _KINDS[item]) and not isinstance(x, bool) for x in value):
+                raise ScenarioError(f"{where}: {full} = {value!r}: must be a list of {item.__name__}")
+            continue
+        ok = isinstance(value, _KINDS.get(kind, (object,)))
+        if kind in (int, float) and isinstance(value, bool):
+            ok = False
+        if not ok:
+            raise ScenarioError(f"{where}: {full} = {value!r}: must be {kind.__name__}")
 
 
 def _walk(obj, prefix=""):

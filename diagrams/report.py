@@ -1,0 +1,280 @@
+"""``heavyarm compare``: every controller on one scenario, and the report a reader can trust."""
+from __future__ import annotations
+
+import base64
+import csv
+import io
+import json
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from diagrams.metrics import AFTER, AXES, HF_CUTOFF, compute_metrics, improvement
+from diagrams.scenario import Scenario, dump_scenario
+from diagrams.simulate import RunResult, simulate
+
+CLAIMS = {   # section 4, for the proposed controller (errors in m)
+    "x": ("X error 1-2 cm, tracking 30 % better", 0.02, 30.0),
+    "y": ("Y error about 5 cm, 30-40 % better", 0.05, 30.0),
+    "z": ("Z error within 1 cm", 0.01, None),
+}
+
+
+def save_series(result: RunResult, path: Path) -> None:
+    np.savez_compressed(path, t=result.t, **result.series)
+
+
+def load_series(path: Path) -> RunResult:
+    data = np.load(path)
+    series = {k: data[k] for k in data.files if k != "t"}
+    return RunResult("", path.stem.replace("series_", ""), data["t"], series, 0.0, 0.0)
+
+
+def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    out = []
+    first = next(iter(results.values()))
+    t = first.t
+
+    def save(fig, name, caption):
+        fig.tight_layout()
+        fig.savefig(fig_dir / name, dpi=90)
+        plt.close(fig)
+        out.append((name, caption))
+
+    q_r = np.array([])
+    from diagrams.build import plan_of
+    plan = plan_of(scenario)
+    q_r = np.array([plan(ti)[0] for ti in t[::10]])
+    fig, axs = plt.subplots(2, 3, figsize=(11, 5))
+    names = ("q1 lift [m]", "q2 luff [deg]", "q3 slew [deg]", "q4 stage 1 [m]", "q5 stage 2 [m]", "q6 wrist [deg]")
+    for i, ax in enumerate(axs.flat):
+        k = 1.0 if i in (0, 3, 4) else 180 / np.pi
+        ax.plot(t[::10], q_r[:, i] * k)
+        ax.set_title(names[i], fontsize=9)
+        ax.set_xlabel("t [s]", fontsize=8)
+    save(fig, "fig07_joint_plan.png", "Figure 7: the joint plan.")
+
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*first.series["x_r"][:, :3].T, "k--", label="reference x_r")
+    for name, r in results.items():
+        ax.plot(*r.series["x_e"][:, :3].T, label=name, lw=1)
+    ax.set_xlabel("X [m]"); ax.set_ylabel("Y [m]"); ax.set_zlabel("Z [m]")
+    ax.legend(fontsize=7)
+    save(fig, "fig08_cartesian_path.png", "Figure 8: the tool point's path in the base frame.")
+
+    for i, ax_name in enumerate(AXES):
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+        a1.plot(t, first.series["x_r"][:, i], "k--", lw=1.5, label="reference")
+        for name, r in results.items():
+            a1.plot(r.t, r.series["x_e"][:, i], lw=1, label=name)
+            a2.plot(r.t, 1e3 * r.tracking_error(ax_name), lw=1, label=name)
+        a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel("error [mm]"); a2.set_xlabel("t [s]")
+        a1.legend(fontsize=7, ncol=3)
+        save(fig, f"fig{9 + i:02d}_{ax_name}_tracking.png",
+             f"Figure {9 + i}: {ax_name.upper()} of the tool point, every controller, with its error x_r - x_e beneath.")
+
+    fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+    for name, r in results.items():
+        for j, ax in enumerate(axs.flat):
+            ax.plot(r.t, r.series["tau"][:, j] / 1e3, lw=0.7, label=name)
+    for j, ax in enumerate(axs.flat):
+        ax.set_title(f"actuator {j + 1} [kN or kN m]", fontsize=9)
+    axs[0, 0].legend(fontsize=7)
+    save(fig, "fig12_control_forces.png", "Control forces of every actuator.")
+
+    fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+    labels = ("s_x [m/s]", "s_y [m/s]", "s_z [m/s]", "s_theta_x [rad/s]", "s_theta_a [rad/s]", "s_sigma [m/s]")
+    for name, r in results.items():
+        if "s" in r.series:
+            for j, ax in enumerate(axs.flat):
+                ax.plot(r.t, r.series["s"][:, j], lw=0.7, label=name)
+    for j, ax in enumerate(axs.flat):
+        ax.set_title(labels[j], fontsize=9)
+    axs[0, 0].legend(fontsize=7)
+    save(fig, "fig13_sliding_variable.png", "The sliding variable s of the sliding-mode position loops.")
+
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    for name, r in results.items():
+        ax.plot(r.t, r.series["F_d"][:, 2] - r.series["F_e"][:, 2], lw=0.7, label=name)
+    ax.set_ylabel("F_d,z - F_e,z [N]"); ax.set_xlabel("t [s]"); ax.legend(fontsize=7)
+    save(fig, "fig14_force_error.png", "Vertical force error at the payload weld.")
+    return out
+
+
+def _headline(metrics: dict) -> list[list[str]]:
+    rows = []
+    for name, m in metrics.items():
+        tr = m["tracking"]
+        late = m["tracking_after_4s"]
+        rows.append([name, m["status"]] + [f"{1e3 * tr[a]['rms']:.3f}" for a in AXES]
+                    + [f"{1e3 * late[a]['max']:.3f}" if late[a] else "-" for a in AXES]
+                    + [f"{m['chattering_index']:.3f}",
+                       f"{sum(c['tv_per_s'] for c in m['chattering'].values()) / 1e3:.4g}",
+                       f"{m['force_error']['rms_norm']:.1f}", f"{100 * m['saturation_share']:.1f}"])
+    return rows
+
+
+HEAD = ["controller", "status", "RMS X [mm]", "RMS Y [mm]", "RMS Z [mm]", "max X after 4 s [mm]",
+        "max Y after 4 s [mm]", "max Z after 4 s [mm]", f"HF share > {HF_CUTOFF:g} Hz", "TV [k/s]",
+        "force error RMS [N]", "saturated [%]"]
+
+
+def _md_table(head, rows):
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def claims_table(metrics: dict) -> tuple[list[list[str]], list[str]]:
+    rows, words = [], []
+    ours = metrics.get("ipsmc")
+    if ours is None:
+        return rows, ["The proposed controller (ipsmc) was not run, so the paper's claims are not checked."]
+    for ax, (claim, bound, better) in CLAIMS.items():
+        late = ours["tracking_after_4s"][ax]
+        err = late["max"] if late else ours["tracking"][ax]["max"]
+        imp = {}
+        for other in ("sign", "power"):
+            if other in metrics and metrics[other]["tracking_after_4s"][ax] and late:
+                imp[other] = improvement(late["rms"], metrics[other]["tracking_after_4s"][ax]["rms"])
+        imp_text = ", ".join(f"{v:+.1f} % vs {k}" for k, v in imp.items()) or "-"
+        ok_err = err <= bound
+        ok_imp = better is None or (imp and all(v >= better for v in imp.values()))
+        verdict = "agrees" if ok_err and ok_imp else "does not agree"
+        if ours["status"] != "ok":
+            verdict = "not reproduced (the run diverged)"
+        rows.append([claim, f"{1e3 * err:.2f} mm max after 4 s", imp_text, verdict])
+        words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the simulation gives a maximum error of "
+                     f"{1e3 * err:.2f} mm after 4 s (bound {1e3 * bound:.0f} mm: {'within' if ok_err else 'outside'})"
+                     + (f", and an RMS improvement after 4 s of {imp_text} (claimed >= {better:g} %: "
+                        f"{'met' if ok_imp else 'not met'})" if better is not None else "") + f". Verdict: {verdict}.")
+    return rows, words
+
+
+def write_report(results: dict, scenario: Scenario, out: Path) -> None:
+    """Writes every output into a temporary folder beside ``out`` and then renames it into place."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        for name, r in results.items():
+            save_series(r, tmp / f"series_{name}.npz")
+        metrics = {name: r.metrics for name, r in results.items()}
+        (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1, sort_keys=True))
+        with open(tmp / "metrics.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["controller", "status", "axis", "rms_m", "max_m", "final_m", "rms_after_4s_m",
+                        "max_after_4s_m", "chattering_index", "force_error_rms_N", "saturation_share"])
+            for name, m in metrics.items():
+                for ax in AXES:
+                    late = m["tracking_after_4s"][ax] or {"rms": float("nan"), "max": float("nan")}
+                    w.writerow([name, m["status"], ax, m["tracking"][ax]["rms"], m["tracking"][ax]["max"],
+                                m["tracking"][ax]["final"], late["rms"], late["max"], m["chattering_index"],
+                                m["force_error"]["rms_norm"], m["saturation_share"]])
+        (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
+        figs = _figures(results, scenario, tmp / "figures")
+        claims, words = claims_table(metrics)
+        diverged = [f"- **{n}** {m['status']}." for n, m in metrics.items() if m["status"] != "ok"]
+        md = [f"# heavyarm: {scenario.name}", "", scenario.description.strip(), "",
+              f"Simulated {results[next(iter(results))].t[-1]:.2f} s on a discrete MultibodyPlant (time step "
+              f"{scenario.time_step * 1e3:g} ms, SAP), every controller on the same plant, plan, disturbance and seed "
+              f"({scenario.seed}). Errors are x_r - x_e of the tool point (frame T) against the planned reference.",
+              "", "## Results", "", _md_table(HEAD, _headline(metrics)), "",
+              "Definitions: RMS and maximum of the error over the run and after 4 s (the regime the paper "
+              f"discusses); 'HF share' is the mean over the six actuators of the share of signal power above "
+              f"{HF_CUTOFF:g} Hz (linearly detrended, t >= 1 s); 'TV' the summed total variation per second of the "
+              "actuator forces (N/s and N m/s); improvement of A over B = 100 (RMS_B - RMS_A) / RMS_B.", ""]
+        if diverged:
+            md += ["## Runs that diverged", ""] + diverged + [""]
+        md += ["## The paper's claims beside the simulation", "",
+               _md_table(["paper's claim", "measured (ipsmc)", "improvement after 4 s", "verdict"], claims), ""]
+        md += words + [""]
+        md += ["## Figures", ""] + [f"![{c}](figures/{n})\n\n{c}\n" for n, c in figs]
+        md += ["## Files", "", "`metrics.json`, `metrics.csv`, `series_<controller>.npz` (every logged signal, "
+               "rows = samples), `scenario.yaml` (exactly what ran)."]
+        (tmp / "report.md").write_text("\n".join(md) + "\n")
+        (tmp / "report.html").write_text(_html("\n".join(md), tmp))
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
+            os.replace(out, old / "x")
+            os.replace(tmp, out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _html(md: str, folder: Path) -> str:
+    """A minimal offline rendering of the report: tables, headings, lists, images inlined as base64."""
+    import html
+    body, table = [], []
+
+    def flush_table():
+        if table:
+            rows = [r for r in table if not set(r.replace("|", "").strip()) <= {"-"}]
+            cells = [[html.escape(c.strip()) for c in r.strip().strip("|").split("|")] for r in rows]
+            body.append("<table><tr>" + "".join(f"<th>{c}</th>" for c in cells[0]) + "</tr>"
+                        + "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in cells[1:])
+                        + "</table>")
+            table.clear()
+
+    for line in md.splitlines():
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        flush_table()
+        if line.startswith("!["):
+            src = line[line.index("(") + 1:line.rindex(")")]
+            data = base64.b64encode((folder / src).read_bytes()).decode()
+            body.append(f'<p><img src="data:image/png;base64,{data}" alt="{html.escape(src)}" style="max-width:100%"></p>')
+        elif line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            body.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
+        elif line.startswith("- "):
+            body.append(f"<li>{html.escape(line[2:])}</li>")
+        elif line.strip():
+            body.append(f"<p>{html.escape(line)}</p>")
+    flush_table()
+    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
+             "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #bbb;padding:3px 6px}")
+    return f"<!doctype html><html><head><meta charset='utf-8'><title>heavyarm report</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n"
+
+
+def compare(scenario: Scenario, out: Path, controllers, progress: bool = True, duration: float | None = None):
+    results = {}
+    for c in controllers:
+        results[c] = simulate(scenario, c, progress=progress, duration=duration)
+    write_report(results, scenario, out)
+    return results
+
+
+def summary_table(results: dict) -> str:
+    rows = _headline({n: r.metrics for n, r in results.items()})
+    head = ["controller", "status", "RMS X", "RMS Y", "RMS Z [mm]", "HF share", "RTF"]
+    lines = [f"{head[0]:<16}{head[1]:<10}{head[2]:>10}{head[3]:>10}{head[4]:>12}{head[5]:>10}{head[6]:>8}"]
+    for (name, r), row in zip(results.items(), rows):
+        st = "ok" if r.status == "ok" else "DIVERGED"
+        lines.append(f"{name:<16}{st:<10}{row[2]:>10}{row[3]:>10}{row[4]:>12}{row[8]:>10}{r.realtime_factor:>8.2f}")
+    return "\n".join(lines)
+
+
+def recompute_metrics(folder: Path) -> dict:
+    """Metrics recomputed from the saved series of a report folder (for checking metrics.json)."""
+    stored = json.loads((Path(folder) / "metrics.json").read_text())
+    out = {}
+    for name, m in stored.items():
+        r = load_series(Path(folder) / f"series_{name}.npz")
+        r.status = m["status"]
+        out[name] = compute_metrics(r)
+    return out
