@@ -2,6 +2,8 @@
 and improvement percentages between controllers."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 AXES = ("x", "y", "z")
@@ -59,10 +61,17 @@ def compute_metrics(result) -> dict:
                         "max_norm": float(np.max(np.linalg.norm(ferr, axis=1)))}
     if "saturated" in s:
         m["saturation_share"] = float(s["saturated"].any(axis=1).mean())
-    else:
-        m["saturation_share"] = float(np.mean(np.any(np.isclose(np.abs(tau), np.abs(tau).max(axis=0)) &
-                                                     (np.abs(tau) > 0), axis=1))) * 0.0
+    else:   # controllers whose saturation is Drake's Saturation system: compare with the limits
+        limits = _effort_limits()
+        m["saturation_share"] = float((np.abs(tau) >= limits * (1 - 1e-12)).any(axis=1).mean())
     return m
+
+
+@functools.lru_cache(maxsize=1)
+def _effort_limits() -> np.ndarray:
+    from diagrams.plant import make_model_plant
+    from diagrams.summary import effort_limits
+    return effort_limits(make_model_plant())
 
 
 def improvement(metric_ours: float, metric_theirs: float) -> float:
