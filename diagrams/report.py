@@ -49,7 +49,6 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         plt.close(fig)
         out.append((name, caption))
 
-    q_r = np.array([])
     from diagrams.build import plan_of
     plan = plan_of(scenario)
     q_r = np.array([plan(ti)[0] for ti in t[::10]])
