@@ -53,7 +53,7 @@ def compute_metrics(result) -> dict:
             "hf_share": high_frequency_share(tau[:, i], dt)} for i, j in enumerate(JOINTS)}
     m["chattering_hf_cutoff_hz"] = HF_CUTOFF
     # One comparable number per run: the mean high-frequency share over the actuators after the
-    # start-up transient (t >= 1 s), and the summed total variation normalised by each actuator's limit.
+    # start-up transient (t >= 1 s).
     m["chattering_index"] = float(np.mean([high_frequency_share(tau[t >= 1.0, i], dt) for i in range(6)])) \
         if (t >= 1.0).sum() > 4 else 0.0
     ferr = s["F_d"] - s["F_e"]

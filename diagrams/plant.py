@@ -71,12 +71,3 @@ def make_model_plant(payload_mass: float | None = None) -> MultibodyPlant:
     plant.Finalize()
     return plant
 
-
-def set_payload_mass(plant: MultibodyPlant, context, mass: float) -> None:
-    """Sets the payload's mass [kg] in ``context`` (its centre of mass and unit inertia are kept)."""
-    plant.GetBodyByName(PAYLOAD_BODY).SetMass(context, float(mass))
-
-
-def payload_mass(plant: MultibodyPlant, context=None) -> float:
-    body = plant.GetBodyByName(PAYLOAD_BODY)
-    return body.default_mass() if context is None else body.get_mass(context)

@@ -5,7 +5,6 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from systems.disturbances import DisturbanceParams
@@ -211,6 +210,3 @@ def validate(s: Scenario, where: str = "<scenario>") -> None:
 def dump_scenario(s: Scenario) -> str:
     return yaml_dump_typed(s)
 
-
-def scenario_arrays(s: Scenario):
-    return np.asarray(s.trajectory.q_init, dtype=float), np.asarray(s.trajectory.q_end, dtype=float)

@@ -36,7 +36,6 @@ def test_dh_chain_equals_closed_form_equals_drake(model_plant, frame):
 @pytest.mark.parametrize("frame", FRAMES)
 @pytest.mark.parametrize("split", ["equal", "proportional"])
 def test_ik_round_trip(frame, split):
-    rng = np.random.default_rng(7)
     worst = 0.0
     for q in random_joint_vectors(1000, seed=2):
         q45 = q[3] + q[4]
@@ -48,7 +47,6 @@ def test_ik_round_trip(frame, split):
         got = inverse_kinematics(forward_kinematics(q, frame), frame, split)
         worst = max(worst, np.abs(got - q).max())
     assert worst < 1e-9
-    del rng
 
 
 def test_ik_rejects_nonzero_ax():

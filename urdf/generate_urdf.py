@@ -14,7 +14,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from systems.kinematics import (  # noqa: E402
-    A6, JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER, dh_chain, tool_offset)
+    A6, DH_TABLE, JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER, dh_chain, dh_link_transform, tool_offset)
 
 G = 9.81
 PAYLOAD_WEIGHT = 4000.0                     # N, section 4
@@ -128,14 +128,12 @@ def main(path=Path(__file__).with_name("heavy_long_arm.urdf")):
                 f'      <geometry><box size="{f(size)}"/></geometry>',
                 f'      <material name="base_paint"><color rgba="{COLORS["base"]}"/></material>', "    </visual>"]
     out.append("  </link>")
-    from systems.kinematics import DH_TABLE
     parent = "base"
     for i, name in enumerate(LINKS):
         alpha, a, d, theta = DH_TABLE[i]
         prismatic = d is None
         # RotX(alpha) TransX(a) RotZ(theta) TransZ(d): the constant part is the joint origin,
         # the variable part is the motion along/about the joint's z axis.
-        from systems.kinematics import dh_link_transform
         X = dh_link_transform(alpha, a, 0.0 if prismatic else d, theta if prismatic else 0.0)
         out += link_xml(name, BODIES[name], frames[i])
         kind = "prismatic" if prismatic else "revolute"
