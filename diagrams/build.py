@@ -35,6 +35,11 @@ class Built:
     plant: object
     loggers: dict            # signal name -> VectorLogSink
     controller: str
+    limits: np.ndarray = None   # actuator effort limits [N, N m]
+    post: object = None         # raw logs -> the named series (the fast diagram computes some after the run)
+
+    def series(self, raw: dict) -> dict:
+        return self.post(raw) if self.post else raw
 
 
 def plan_of(s: Scenario):
@@ -45,7 +50,18 @@ def plan_of(s: Scenario):
     return lambda t: trajectory.quintic(t, q0, q1, T)
 
 
-def build(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Built:
+def build(s: Scenario, controller: str = "ipsmc", meshcat=None, fast: bool = True,
+          measure_force: bool = True) -> Built:
+    """The diagram for ``controller``: the fast wiring (default) or the per-block reference wiring,
+    which gives the same results to rounding.  ``measure_force=False`` (computed_torque, fast only)
+    leaves out the force sensor, which that controller does not use: the all-C++ benchmark anchor."""
+    if fast:
+        return build_fast(s, controller, meshcat, measure_force)
+    return build_reference(s, controller, meshcat)
+
+
+def build_reference(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Built:
+    """One Python LeafSystem per block of figure 5, wired as the figure draws it."""
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     dt = s.time_step
@@ -65,7 +81,7 @@ def build(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Built:
     builder.Connect(state, ee.get_input_port())
     sensor = builder.AddNamedSystem("force_sensor", ForceSensor(plant, tau_filter=s.force.sensor_filter, period=dt))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("state"))
 
     loggers = {}
     if controller in HYBRID or controller == "impedance":
@@ -79,23 +95,14 @@ def build(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Built:
 
         # Position loop (eqs. 14-24) on the controller's own model of the arm.
         hybrid = controller in HYBRID
-        model = ArmModel(make_model_plant(
-            payload_mass=0.0 if hybrid and s.force.mixing == "additive" else m_nominal))
-        if hybrid:
-            smc = SlidingModeController(model, controller, s.sliding_mode.laws, s.sliding_mode.Lambda, dt,
-                                        s.sliding_mode.reaching_scale)
-        else:
-            w = s.baselines.omega_n
-            laws = type(s.sliding_mode.laws)(linear_gain=w)
-            smc = SlidingModeController(model, "linear", laws, w, dt, "inertia")
-        smc = builder.AddNamedSystem("position_controller", smc)
+        smc = builder.AddNamedSystem("position_controller", _position_loop(s, controller, fast=False))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(imp.GetOutputPort(name), smc.GetInputPort(name))
         builder.Connect(state, smc.GetInputPort("state"))
 
         # Force loop (eq. 25) and the selection mixer with saturation (eq. 26).
         if hybrid:
-            fc = builder.AddNamedSystem("force_controller", ForceController(s.force.K_fp))
+            fc = builder.AddNamedSystem("force_controller", ForceController(s.force.K_fp, period=dt))
             builder.Connect(expected.get_output_port(), fc.GetInputPort("F_d"))
             builder.Connect(sensor.get_output_port(), fc.GetInputPort("F_e"))
             builder.Connect(state, fc.GetInputPort("state"))
@@ -149,4 +156,115 @@ def build(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Built:
     loggers["tau"] = LogVectorOutput(tau, builder, dt)
     diagram = builder.Build()
     diagram.set_name(f"heavyarm_{controller}")
-    return Built(diagram, plant, loggers, controller)
+    return Built(diagram, plant, loggers, controller, limits)
+
+
+def _position_loop(s: Scenario, controller: str, fast: bool):
+    """The position controller of ``controller`` and its model (identical in both wirings)."""
+    dt = s.time_step
+    m_nominal = s.nominal_payload_weight / G
+    hybrid = controller in HYBRID
+    model = ArmModel(make_model_plant(payload_mass=0.0 if hybrid and s.force.mixing == "additive" else m_nominal))
+    kw = dict(output_F_p=False, force_input=hybrid) if fast else {}
+    if hybrid:
+        return SlidingModeController(model, controller, s.sliding_mode.laws, s.sliding_mode.Lambda, dt,
+                                     s.sliding_mode.reaching_scale, **kw)
+    w = s.baselines.omega_n
+    return SlidingModeController(model, "linear", type(s.sliding_mode.laws)(linear_gain=w), w, dt, "inertia", **kw)
+
+
+def build_fast(s: Scenario, controller: str = "ipsmc", meshcat=None, measure_force: bool = True) -> Built:
+    """Figure 5 with C++ primitives wherever Drake has one (diagrams.fast says which)."""
+    from diagrams import fast as F
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    dt = s.time_step
+    builder, plant, scene_graph = make_plant(DiagramBuilder(), time_step=dt)
+    limits = effort_limits(plant)
+    m_nominal = s.nominal_payload_weight / G
+    loggers = {}
+
+    # The plan and the force reference, sampled at the controller's instants: [q_r, v_r | a_r | x_r.., F_d].
+    times, rows = F.sample_plan(plan_of(s), s.duration, dt, m_nominal, G)
+    plan = F.plan_source(builder, times, rows)
+    split = builder.AddSystem(F.Demultiplexer([12, 6, 21]))
+    builder.Connect(plan.get_output_port(), split.get_input_port())
+    state = plant.get_state_output_port()
+    if measure_force or controller != "computed_torque":
+        sensor = builder.AddNamedSystem("force_sensor", ForceSensor(plant, tau_filter=s.force.sensor_filter,
+                                                                    period=dt))
+        builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+        builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("state"))
+        F.log(builder, loggers, "F_e", sensor.get_output_port(), dt)
+
+    if controller in HYBRID or controller == "impedance":
+        hybrid = controller in HYBRID
+        u = builder.AddSystem(F.Multiplexer([21, 3]))          # [x_r, xdot_r, xddot_r, F_I | F_e]
+        builder.Connect(split.get_output_port(2), u.get_input_port(0))
+        builder.Connect(sensor.get_output_port(), u.get_input_port(1))
+        imp = builder.AddNamedSystem("impedance", F.impedance_system(s.impedance.M_d, s.impedance.B_d,
+                                                                     s.impedance.K_d, dt))
+        builder.Connect(u.get_output_port(), imp.get_input_port())
+        x_d = builder.AddSystem(F.Demultiplexer([6, 6, 6, 3]))
+        builder.Connect(imp.get_output_port(), x_d.get_input_port())
+        smc = builder.AddNamedSystem("position_controller", _position_loop(s, controller, fast=True))
+        for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
+            builder.Connect(x_d.get_output_port(i), smc.GetInputPort(name))
+        builder.Connect(state, smc.GetInputPort("state"))
+        held = builder.AddSystem(F.Demultiplexer(6 * len(smc.held_names), 6))
+        builder.Connect(smc.GetOutputPort("held"), held.get_input_port())
+        out = {name: held.get_output_port(i) for i, name in enumerate(smc.held_names)}
+        cmd = out["tau_p"]
+        if hybrid:
+            fg = builder.AddNamedSystem("force_controller", F.force_gain(s.force.K_fp))
+            builder.Connect(u.get_output_port(), fg.get_input_port())
+            builder.Connect(fg.get_output_port(), smc.GetInputPort("F_f"))
+            S = np.asarray(s.force.selection, float)
+            mix = builder.AddNamedSystem("mixer", F.Adder(2, 6))
+            tau_f = builder.AddSystem(F.MatrixGain(np.diag(1.0 - S)))
+            builder.Connect(out["tau_f"], tau_f.get_input_port())
+            if s.force.mixing == "literal":
+                tau_p = builder.AddSystem(F.MatrixGain(np.diag(S)))
+                builder.Connect(cmd, tau_p.get_input_port())
+                cmd = tau_p.get_output_port()
+            builder.Connect(cmd, mix.get_input_port(0))
+            builder.Connect(tau_f.get_output_port(), mix.get_input_port(1))
+            cmd = mix.get_output_port()
+        F.log(builder, loggers, "s", out["s"], dt)
+        F.log(builder, loggers, "tau_cmd", cmd, dt)
+        F.log(builder, loggers, "impedance", imp.get_output_port(), dt)
+    else:
+        idc = builder.AddNamedSystem("computed_torque", InverseDynamicsController(
+            make_model_plant(payload_mass=m_nominal), np.full(6, s.baselines.omega_n ** 2), np.zeros(6),
+            np.full(6, 2 * s.baselines.omega_n), True))
+        builder.Connect(state, idc.get_input_port_estimated_state())
+        builder.Connect(split.get_output_port(0), idc.get_input_port_desired_state())
+        builder.Connect(split.get_output_port(1), idc.get_input_port_desired_acceleration())
+        cmd = idc.get_output_port_control()
+    sat = builder.AddNamedSystem("saturation", F.Saturation(-limits, limits))
+    builder.Connect(cmd, sat.get_input_port())
+    builder.Connect(sat.get_output_port(), plant.get_actuation_input_port())
+
+    dist = F.symbolic_disturbance(s.disturbance, s.friction, continuous_states=controller == "computed_torque")
+    if dist is not None:
+        dist = builder.AddNamedSystem("disturbance_and_friction", dist)
+        builder.Connect(state, dist.get_input_port())
+        builder.Connect(dist.get_output_port(), plant.get_applied_generalized_force_input_port())
+    else:
+        d = builder.AddNamedSystem("disturbance", DisturbanceSource(s.disturbance, s.seed, s.duration, dt))
+        fric = builder.AddNamedSystem("friction", JointFriction(s.friction.f_v, s.friction.f_s, s.friction.v_s))
+        add = builder.AddNamedSystem("applied_forces", Adder(2, 6))
+        builder.Connect(state, d.get_input_port())
+        builder.Connect(state, fric.get_input_port())
+        builder.Connect(d.get_output_port(), add.get_input_port(0))
+        builder.Connect(fric.get_output_port(), add.get_input_port(1))
+        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1 / 30))
+    F.log(builder, loggers, "state", state, dt)
+    F.log(builder, loggers, "tau", sat.get_output_port(), dt)
+    diagram = builder.Build()
+    diagram.set_name(f"heavyarm_{controller}_fast")
+    return Built(diagram, plant, loggers, controller, limits, lambda raw: F.post_process(raw, limits, rows))

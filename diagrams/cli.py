@@ -39,11 +39,20 @@ def _run(args) -> int:
     from diagrams.scenario import load_scenario
     from diagrams.simulate import simulate
     scenario = load_scenario(args.scenario)
-    r = simulate(scenario, args.controller, progress=True, duration=args.duration)
+    r = simulate(scenario, args.controller, progress=True, duration=args.duration, fast=not args.reference)
     print(summary_table({args.controller: r}))
     if args.out:
         write_report({args.controller: r}, scenario, Path(args.out))
         print(f"wrote {args.out}")
+    return 0
+
+
+def _bench(args) -> int:
+    from diagrams.bench import benchmark_md, run_benchmark, write_benchmark
+    result = run_benchmark(repeat=args.repeat, compare_wall=not args.no_compare)
+    write_benchmark(result, Path(args.out))
+    print(benchmark_md(result))
+    print(f"wrote {args.out}/benchmark.md and benchmark.json")
     return 0
 
 
@@ -64,7 +73,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--controller", default="ipsmc", choices=CONTROLLERS)
     r.add_argument("--out")
     r.add_argument("--duration", type=float)
+    r.add_argument("--reference", action="store_true",
+                   help="run the per-block reference diagram instead of the fast one (same results)")
     r.set_defaults(func=_run)
+    b = sub.add_parser("bench", help="real-time factors against the all-C++ anchor; writes reports/benchmark.*")
+    b.add_argument("--repeat", type=int, default=3)
+    b.add_argument("--out", default="reports")
+    b.add_argument("--no-compare", action="store_true", help="skip timing a whole `compare paper`")
+    b.set_defaults(func=_bench)
     return p
 
 

@@ -1,6 +1,7 @@
 """Simulation of one controller on one scenario, and its result object."""
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass, field
@@ -51,12 +52,26 @@ def _check(state, sat, t) -> str | None:
     return None
 
 
+def _saturation_log(built, ctx):
+    log = built.loggers
+    if "saturated" in log:
+        return log["saturated"].FindLog(ctx).data().T
+    if "tau_cmd" in log:
+        return (np.abs(log["tau_cmd"].FindLog(ctx).data().T) > built.limits).astype(float)
+    return None
+
+
 def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = False,
-             chunk: float = 0.5, duration: float | None = None) -> RunResult:
-    """Runs ``controller`` on ``scenario`` (its full duration unless ``duration`` is given)."""
+             chunk: float = 0.5, duration: float | None = None, fast: bool = True) -> RunResult:
+    """Runs ``controller`` on ``scenario`` (its full duration unless ``duration`` is given).
+
+    ``fast`` picks the fast diagram (default) or the per-block reference one; they agree to rounding.
+    """
     from diagrams.metrics import compute_metrics
     T = scenario.duration if duration is None else duration
-    built = build(scenario, controller)
+    if T > scenario.duration:
+        scenario = dataclasses.replace(scenario, duration=T)
+    built = build(scenario, controller, fast=fast)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = built.plant.GetMyMutableContextFromRoot(ctx)
@@ -70,7 +85,7 @@ def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = Fal
         sim.AdvanceTo(t)
         log = built.loggers
         reason = _check(log["state"].FindLog(ctx).data().T[-int(chunk / scenario.time_step) - 1:],
-                        log["saturated"].FindLog(ctx).data().T if "saturated" in log else None, t)
+                        _saturation_log(built, ctx), t)
         if progress:
             bar = int(30 * t / T)
             print(f"\r  {controller:<16}[{'#' * bar}{'.' * (30 - bar)}] {t:5.1f}/{T:.1f} s", end="", file=sys.stderr)
@@ -80,8 +95,8 @@ def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = Fal
     wall = time.perf_counter() - start
     if progress:
         print(file=sys.stderr)
-    series = {name: lg.FindLog(ctx).data().T.copy() for name, lg in built.loggers.items()}
-    times = built.loggers["x_r"].FindLog(ctx).sample_times().copy()
+    series = built.series({name: lg.FindLog(ctx).data().T.copy() for name, lg in built.loggers.items()})
+    times = built.loggers["state"].FindLog(ctx).sample_times().copy()
     result = RunResult(scenario.name, controller, times, series, wall, t / wall if wall > 0 else float("inf"), status)
     result.metrics = compute_metrics(result)
     return result

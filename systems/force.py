@@ -36,30 +36,34 @@ def saturate(tau, limits):
 
 
 class ForceController(LeafSystem):
-    """Eq. (25) on the end-effector force, and its joint forces tau_f = J_v^T F_f.
+    """Eq. (25) on the end-effector force, and its joint forces tau_f = J_v^T F_f, as a periodic
+    discrete controller (zero-order hold, like the position loop; an initialization event makes the
+    outputs valid at t = 0).
 
     Inputs:  F_d (3, N, desired force of the tool on the payload, world frame), F_e (3, N, measured),
              state (12)
     Outputs: F_f (3, N), tau_f (6, N or N m: the translational tool Jacobian's transpose times F_f)
     """
 
-    def __init__(self, K_fp=0.5, frame: str = "tool"):
+    def __init__(self, K_fp=0.5, frame: str = "tool", period: float = 1e-3):
         super().__init__()
         self._K = np.broadcast_to(np.asarray(K_fp, dtype=float), (3,)).copy()
         self._frame = frame
         self._F_d = self.DeclareVectorInputPort("F_d", 3)
         self._F_e = self.DeclareVectorInputPort("F_e", 3)
         self._state = self.DeclareVectorInputPort("state", 12)
-        self.DeclareVectorOutputPort("F_f", 3, self._calc_F_f)
-        self.DeclareVectorOutputPort("tau_f", 6, self._calc_tau_f)
+        self.DeclareDiscreteState(9)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareVectorOutputPort("F_f", 3, lambda c, o: o.SetFromVector(c.get_discrete_state_vector().value()[:3]),
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort("tau_f", 6, lambda c, o: o.SetFromVector(
+            c.get_discrete_state_vector().value()[3:]), prerequisites_of_calc={self.xd_ticket()})
 
-    def _calc_F_f(self, context, output):
-        output.SetFromVector(force_law(self._F_d.Eval(context), self._F_e.Eval(context), self._K))
-
-    def _calc_tau_f(self, context, output):
+    def _update(self, context, discrete_state):
         q = self._state.Eval(context)[:6]
         F_f = force_law(self._F_d.Eval(context), self._F_e.Eval(context), self._K)
-        output.SetFromVector(kin.geometric_jacobian(q, self._frame)[:3].T @ F_f)
+        discrete_state.set_value(np.concatenate([F_f, kin.geometric_jacobian(q, self._frame)[:3].T @ F_f]))
 
 
 class SelectionMixer(LeafSystem):

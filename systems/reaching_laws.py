@@ -5,6 +5,7 @@ sliding dynamics are ds/dt = -rho(s) and the controller adds +rho(s) to its forc
 All satisfy s * rho(s) > 0 for s != 0.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,14 +76,32 @@ def linear(s, k: float):
 
 
 def make_reaching_law(name: str, p: ReachingLawParams):
-    """The law ``name`` ("ipsmc" | "power" | "sign") as a function of s with p bound."""
+    """The law ``name`` ("ipsmc" | "power" | "sign" | "linear") with p bound, as a function of the
+    task-axis vector s.  The returned functions evaluate the same formulas as ``ipsmc``, ``power``
+    and ``sign`` element by element with scalar arithmetic (cheaper than numpy for six axes; the
+    tests hold them equal to the vectorised forms)."""
     if name == "ipsmc":
-        return lambda s: ipsmc(s, p.eps, p.alpha1, p.alpha2, p.mu, p.phi, p.k1, p.beta1, p.k2, p.beta2,
-                               p.literal_k2, p.nfal_variant)
+        if p.nfal_variant not in ("printed", "continuous"):
+            raise ValueError(f"nfal variant must be 'printed' or 'continuous', got {p.nfal_variant!r}")
+        eps, a2, mu, phi = p.eps, p.alpha2, p.mu, p.phi
+        inner = mu ** (p.alpha1 - 1.0) if p.nfal_variant == "printed" else mu ** (a2 - 1.0) * math.tanh(mu / phi)
+        k1, b1, k2, b2, literal = p.k1, p.beta1, p.k2, p.beta2, p.literal_k2
+
+        def law(s):
+            out = []
+            for x in s.tolist():
+                a = abs(x)
+                sg = (x > 0) - (x < 0)
+                nf = a ** a2 * math.tanh(x / phi) if a > mu else x * inner
+                out.append(eps * nf + k1 * a ** b1 * sg + (k2 * a ** b2 if literal else k2 * a ** b2 * sg))
+            return np.array(out)
+        return law
     if name == "power":
-        return lambda s: power(s, p.eps, p.power_alpha)
+        eps, alpha = p.eps, p.power_alpha
+        return lambda s: np.array([eps * abs(x) ** alpha * ((x > 0) - (x < 0)) for x in s.tolist()])
     if name == "sign":
-        return lambda s: sign(s, p.eps)
+        eps = p.eps
+        return lambda s: np.array([eps * ((x > 0) - (x < 0)) for x in s.tolist()])
     if name == "linear":
         return lambda s: linear(s, p.linear_gain)
     raise ValueError(f"reaching law must be one of {LAWS}, got {name!r}")
@@ -98,7 +117,7 @@ def reaching_study(law, s0: float, dt: float = 1e-3, horizon: float = 3.0, thres
     s = np.empty(n + 1)
     s[0] = s0
     for k in range(n):
-        s[k + 1] = s[k] - dt * float(law(s[k]))
+        s[k + 1] = s[k] - dt * float(law(s[k:k + 1])[0])
     hit = np.flatnonzero((np.abs(s) <= threshold) | (np.sign(s) != np.sign(s0)))
     t_r = hit[0] * dt if hit.size else np.inf
     chatter = np.abs(s[-int(round(1.0 / dt)):]).max()

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
@@ -36,10 +35,11 @@ class ForceSensor(LeafSystem):
     Sign convention: F_e is the force the arm (tool) applies on the payload, so a payload hanging
     still reads +m g along world z (4000 N up for the paper's load).
     A discrete plant's reaction forces are those of its last step; before the first step there is
-    none, and the sensor reports the load at rest, -m_payload g (from the plant's payload and gravity).
+    none (the port reads exactly zero), and the sensor reports the load at rest, -m_payload g (from
+    the plant's payload and gravity).  Meant for a discrete plant (sampled output ports).
 
     Inputs:  reaction_forces (MultibodyPlant's, one SpatialForce per joint, on the child at Jc, in Jc),
-             body_poses (MultibodyPlant's)
+             state (12: the plant's; Jc is the tool frame, whose rotation is kinematics.tool_rotation(q))
     Outputs: F_e (3, N, world frame), optionally low-pass filtered with time constant ``tau_filter``
              [s] (a first-order discrete filter at ``period``; 0 for none)
     """
@@ -48,11 +48,14 @@ class ForceSensor(LeafSystem):
         super().__init__()
         joint = plant.GetJointByName(weld_name)
         self._joint = int(joint.index())
-        self._child = int(joint.child_body().index())
-        self._X_CJc = joint.frame_on_child().GetFixedPoseInBodyFrame()
+        X_PJp = joint.frame_on_parent().GetFixedPoseInBodyFrame()
+        X_6T = kin.tool_offset()
+        if not (np.allclose(joint.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix4(), np.eye(4))
+                and np.allclose(X_PJp.GetAsMatrix4(), X_6T, atol=1e-12)):
+            raise ValueError(f"{weld_name} must weld the payload's own frame at the tool frame")
         self._at_rest = -joint.child_body().default_mass() * plant.gravity_field().gravity_vector()
         self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
-        self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self._state = self.DeclareVectorInputPort("state", 12)
         self._tau = float(tau_filter)
         if self._tau > 0:
             self._alpha = 1.0 - np.exp(-period / self._tau)
@@ -61,15 +64,19 @@ class ForceSensor(LeafSystem):
             self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(
                 c.get_discrete_state_vector().value()), prerequisites_of_calc={self.xd_ticket()})
         else:
-            self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(self.raw(c)))
+            # A discrete plant's reaction forces are sampled: they change only with its state.  So
+            # the output depends on the state input alone, and is not recomputed when other
+            # systems' states or the time change within a step (its reaction_forces port is read
+            # but is not a prerequisite).
+            self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(self.raw(c)),
+                                         prerequisites_of_calc={self._state.ticket()})
 
     def raw(self, context) -> np.ndarray:
         """The unfiltered force in the world frame [N]."""
-        if context.get_time() <= 0.0:
-            return self._at_rest.copy()
         F_Jc = self._reaction.Eval(context)[self._joint].translational()
-        R_WC = self._poses.Eval(context)[self._child].rotation()
-        return (R_WC @ self._X_CJc.rotation()).multiply(F_Jc)
+        if not F_Jc.any():          # no plant step yet (a weld carrying the payload never reads 0)
+            return self._at_rest.copy()
+        return kin.tool_rotate(self._state.Eval(context), F_Jc)
 
     def _update(self, context, discrete_state):
         y = context.get_discrete_state_vector().value()

@@ -80,7 +80,7 @@ def test_force_sensor_reads_payload_weight_when_held_still():
     builder.Connect(builder.AddSystem(ConstantVectorSource(tau)).get_output_port(), plant.get_actuation_input_port())
     sensor = builder.AddSystem(ForceSensor(plant))
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("state"))
     d = builder.Build()
     sim = Simulator(d)
     sim.AdvanceTo(0.5)

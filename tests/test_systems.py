@@ -81,7 +81,9 @@ def test_mixer_and_force_controller_systems_clip_and_report():
               mixer.GetInputPort("tau_p"))
     b.Connect(fc.GetOutputPort("tau_f"), mixer.GetInputPort("tau_f"))
     d = b.Build()
-    ctx = d.CreateDefaultContext()
+    sim = Simulator(d)
+    sim.Initialize()            # the force controller is periodic: its initialization event fills it
+    ctx = sim.get_context()
     F_f = fc.GetOutputPort("F_f").Eval(fc.GetMyContextFromRoot(ctx))
     assert np.allclose(F_f, [0, 0, 4100.0])
     tau_f = geometric_jacobian(Q_HOME, "tool")[:3].T @ F_f

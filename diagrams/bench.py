@@ -1,0 +1,126 @@
+"""``heavyarm bench``: real-time factors of every controller against the all-C++ anchor, in one run.
+
+Each controller's run of the `paper` scenario is paired with a run of the anchor right after it
+(Drake's InverseDynamicsController, plan source, saturation, disturbance and loggers, all C++; no
+Python system in the loop), so that the ratio of each pair is measured under the same machine load.
+The wall time of a whole ``heavyarm compare paper`` (every controller, figures, report) is timed too.
+"""
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import platform
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from diagrams.build import CONTROLLERS, build
+from diagrams.scenario import load_scenario
+
+
+def realtime_factor(scenario, controller, fast=True, measure_force=True) -> float:
+    """Simulated seconds per wall second of AdvanceTo over the scenario's duration (build excluded)."""
+    built = build(scenario, controller, fast=fast, measure_force=measure_force)
+    sim = Simulator(built.diagram)
+    ctx = sim.get_mutable_context()
+    built.plant.SetPositions(built.plant.GetMyMutableContextFromRoot(ctx),
+                             np.asarray(scenario.trajectory.q_init, float))
+    sim.Initialize()
+    start = time.perf_counter()
+    sim.AdvanceTo(scenario.duration)
+    return scenario.duration / (time.perf_counter() - start)
+
+
+def machine() -> dict:
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import pydrake
+    return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(), "platform": platform.platform(),
+            "python": platform.python_version(), "drake": getattr(pydrake, "__version__", "?"),
+            "numpy": np.__version__}
+
+
+def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CONTROLLERS, progress=True,
+                  compare_wall: bool = True) -> dict:
+    scenario = load_scenario(scenario_name)
+    rows = {c: {"rtf": [], "anchor_rtf": [], "ratio": []} for c in controllers}
+    realtime_factor(scenario, "computed_torque", measure_force=False)     # warm-up: imports, caches
+    for k in range(repeat):
+        for c in controllers:
+            r = realtime_factor(scenario, c)
+            a = realtime_factor(scenario, "computed_torque", measure_force=False)
+            rows[c]["rtf"].append(r)
+            rows[c]["anchor_rtf"].append(a)
+            rows[c]["ratio"].append(r / a)
+            if progress:
+                print(f"  repeat {k + 1}/{repeat}  {c:<16} {r:6.2f}x real time   anchor {a:6.2f}x   ratio {r / a:.3f}",
+                      flush=True)
+    result = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+              "scenario": scenario_name, "duration_s": scenario.duration, "repeat": repeat, "machine": machine(),
+              "anchor": "computed_torque, all C++ (InverseDynamicsController, TrajectorySource, Saturation, "
+                        "SymbolicVectorSystem disturbance, VectorLogSink), no force sensor",
+              "controllers": {}}
+    for c, d in rows.items():
+        result["controllers"][c] = {
+            "rtf_median": statistics.median(d["rtf"]), "rtf_min": min(d["rtf"]), "rtf_max": max(d["rtf"]),
+            "ratio_median": statistics.median(d["ratio"]), "ratio_min": min(d["ratio"]), "ratio_max": max(d["ratio"]),
+            "anchor_rtf_median": statistics.median(d["anchor_rtf"]), "samples": d}
+    if compare_wall:
+        from diagrams.report import compare
+        with tempfile.TemporaryDirectory() as tmp:
+            start = time.perf_counter()
+            compare(scenario, Path(tmp) / "report", list(CONTROLLERS), progress=False)
+            result["compare_wall_s"] = time.perf_counter() - start
+    return result
+
+
+TARGETS = (("ipsmc ratio to the anchor (median of pairs)", "ratio_median", 0.5),
+           ("ipsmc real-time factor (median)", "rtf_median", 10.0))
+
+
+def write_benchmark(result: dict, folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, text in (("benchmark.json", json.dumps(result, indent=1)), ("benchmark.md", benchmark_md(result))):
+        tmp = folder / f".{name}.tmp"
+        tmp.write_text(text)
+        os.replace(tmp, folder / name)
+
+
+def benchmark_md(r: dict) -> str:
+    m = r["machine"]
+    lines = ["# heavyarm benchmark", "",
+             f"{r['date']}, scenario `{r['scenario']}` ({r['duration_s']:g} s simulated), {r['repeat']} repeats; "
+             f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, Drake {m['drake']}, "
+             f"numpy {m['numpy']}.", "",
+             f"Anchor: {r['anchor']}. Each controller's run is followed by an anchor run, and the ratio is "
+             "taken pair by pair.", "",
+             "| controller | real-time factor, median (min-max) | ratio to the anchor, median (min-max) | anchor RTF, median |",
+             "|---|---|---|---|"]
+    for c, d in r["controllers"].items():
+        lines.append(f"| {c} | {d['rtf_median']:.2f} ({d['rtf_min']:.2f}-{d['rtf_max']:.2f}) | "
+                     f"{d['ratio_median']:.3f} ({d['ratio_min']:.3f}-{d['ratio_max']:.3f}) | {d['anchor_rtf_median']:.2f} |")
+    lines.append("")
+    if "compare_wall_s" in r:
+        lines += [f"Whole `heavyarm compare {r['scenario']}` (every controller, figures, report): "
+                  f"{r['compare_wall_s']:.1f} s wall (target < 60 s).", ""]
+    if "ipsmc" in r["controllers"]:
+        d = r["controllers"]["ipsmc"]
+        lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
+        for text, key, bound in TARGETS:
+            lines.append(f"| {text} >= {bound:g} | {d[key]:.3f} | {'yes' if d[key] >= bound else 'no'} |")
+        if "compare_wall_s" in r:
+            lines.append(f"| compare wall time < 60 s | {r['compare_wall_s']:.1f} s | "
+                         f"{'yes' if r['compare_wall_s'] < 60 else 'no'} |")
+        lines.append("")
+    return "\n".join(lines) + "\n"
