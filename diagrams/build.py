@@ -135,14 +135,7 @@ def build_reference(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Bui
     builder.Connect(tau, plant.get_actuation_input_port())
 
     # Section 4's disturbance and friction, identical for every controller.
-    dist = builder.AddNamedSystem("disturbance", DisturbanceSource(s.disturbance, s.seed, s.duration, dt))
-    fric = builder.AddNamedSystem("friction", JointFriction(s.friction.f_v, s.friction.f_s, s.friction.v_s))
-    add = builder.AddNamedSystem("applied_forces", Adder(2, 6))
-    builder.Connect(state, dist.get_input_port())
-    builder.Connect(state, fric.get_input_port())
-    builder.Connect(dist.get_output_port(), add.get_input_port(0))
-    builder.Connect(fric.get_output_port(), add.get_input_port(1))
-    builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+    add_disturbance_and_friction(builder, s, plant)
 
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
@@ -157,6 +150,20 @@ def build_reference(s: Scenario, controller: str = "ipsmc", meshcat=None) -> Bui
     diagram = builder.Build()
     diagram.set_name(f"heavyarm_{controller}")
     return Built(diagram, plant, loggers, controller, limits)
+
+
+def add_disturbance_and_friction(builder, s: Scenario, plant) -> None:
+    """f_dis and the joint friction as the Python sources of systems.disturbances, summed into the
+    plant's applied generalized force."""
+    state = plant.get_state_output_port()
+    dist = builder.AddNamedSystem("disturbance", DisturbanceSource(s.disturbance, s.seed, s.duration, s.time_step))
+    fric = builder.AddNamedSystem("friction", JointFriction(s.friction.f_v, s.friction.f_s, s.friction.v_s))
+    add = builder.AddNamedSystem("applied_forces", Adder(2, 6))
+    builder.Connect(state, dist.get_input_port())
+    builder.Connect(state, fric.get_input_port())
+    builder.Connect(dist.get_output_port(), add.get_input_port(0))
+    builder.Connect(fric.get_output_port(), add.get_input_port(1))
+    builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
 
 
 def _position_loop(s: Scenario, controller: str, fast: bool):
@@ -251,14 +258,7 @@ def build_fast(s: Scenario, controller: str = "ipsmc", meshcat=None, measure_for
         builder.Connect(state, dist.get_input_port())
         builder.Connect(dist.get_output_port(), plant.get_applied_generalized_force_input_port())
     else:
-        d = builder.AddNamedSystem("disturbance", DisturbanceSource(s.disturbance, s.seed, s.duration, dt))
-        fric = builder.AddNamedSystem("friction", JointFriction(s.friction.f_v, s.friction.f_s, s.friction.v_s))
-        add = builder.AddNamedSystem("applied_forces", Adder(2, 6))
-        builder.Connect(state, d.get_input_port())
-        builder.Connect(state, fric.get_input_port())
-        builder.Connect(d.get_output_port(), add.get_input_port(0))
-        builder.Connect(fric.get_output_port(), add.get_input_port(1))
-        builder.Connect(add.get_output_port(), plant.get_applied_generalized_force_input_port())
+        add_disturbance_and_friction(builder, s, plant)
 
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
