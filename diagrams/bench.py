@@ -76,6 +76,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             "rtf_median": statistics.median(d["rtf"]), "rtf_min": min(d["rtf"]), "rtf_max": max(d["rtf"]),
             "ratio_median": statistics.median(d["ratio"]), "ratio_min": min(d["ratio"]), "ratio_max": max(d["ratio"]),
             "anchor_rtf_median": statistics.median(d["anchor_rtf"]), "samples": d}
+    result["profile_ipsmc"] = profile("ipsmc", scenario)
     if compare_wall:
         from diagrams.report import compare
         with tempfile.TemporaryDirectory() as tmp:
@@ -83,6 +84,29 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             compare(scenario, Path(tmp) / "report", list(CONTROLLERS), progress=False)
             result["compare_wall_s"] = time.perf_counter() - start
     return result
+
+
+def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12) -> list[dict]:
+    """cProfile of ``seconds`` of one run (the fast diagram): the top entries by own time."""
+    import cProfile
+    import dataclasses
+    import pstats
+    s = dataclasses.replace(scenario, duration=seconds)
+    built = build(s, controller)
+    sim = Simulator(built.diagram)
+    sim.Initialize()
+    prof = cProfile.Profile()
+    prof.enable()
+    sim.AdvanceTo(seconds)
+    prof.disable()
+    stats = pstats.Stats(prof)
+    steps = seconds / s.time_step
+    rows = []
+    for (file, line, func), (cc, nc, tt, ct, _) in stats.stats.items():
+        rows.append({"function": f"{Path(file).name}:{line}({func})" if line else func,
+                     "calls_per_step": nc / steps, "own_us_per_step": 1e6 * tt / steps,
+                     "cumulative_us_per_step": 1e6 * ct / steps})
+    return sorted(rows, key=lambda r: -r["own_us_per_step"])[:top]
 
 
 TARGETS = (("ipsmc ratio to the anchor (median of pairs)", "ratio_median", 0.5),
@@ -122,5 +146,19 @@ def benchmark_md(r: dict) -> str:
         if "compare_wall_s" in r:
             lines.append(f"| compare wall time < 60 s | {r['compare_wall_s']:.1f} s | "
                          f"{'yes' if r['compare_wall_s'] < 60 else 'no'} |")
+        lines.append("")
+    if r.get("profile_ipsmc"):
+        lines += ["## Where ipsmc's step goes (cProfile, 3 s of the fast diagram)", "",
+                  "`AdvanceTo`'s own time is Drake's C++ (the SAP step, the C++ systems, logging) plus the "
+                  "pybind11 calls into Python; the rest is the Python update of eqs. 14-24 and the force "
+                  "sensor. What bounds the ratio: that update (inverse dynamics on the model, fused "
+                  "kinematics, two structured solves, the reaching law) costs about as much as the "
+                  "anchor's whole step, so the hybrid diagram cannot reach the anchor's speed in Python, "
+                  "and 10x real time needs the update moved to C++.", "",
+                  "| function | calls per step | own time per step [us] | cumulative per step [us] |",
+                  "|---|---|---|---|"]
+        for p in r["profile_ipsmc"]:
+            lines.append(f"| `{p['function']}` | {p['calls_per_step']:.2f} | {p['own_us_per_step']:.1f} | "
+                         f"{p['cumulative_us_per_step']:.1f} |")
         lines.append("")
     return "\n".join(lines) + "\n"

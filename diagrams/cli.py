@@ -37,13 +37,41 @@ def _compare(args) -> int:
 def _run(args) -> int:
     from diagrams.report import summary_table, write_report
     from diagrams.scenario import load_scenario
-    from diagrams.simulate import simulate
+    from diagrams.simulation import simulate
     scenario = load_scenario(args.scenario)
     r = simulate(scenario, args.controller, progress=True, duration=args.duration, fast=not args.reference)
     print(summary_table({args.controller: r}))
     if args.out:
         write_report({args.controller: r}, scenario, Path(args.out))
         print(f"wrote {args.out}")
+    return 0
+
+
+def _play(args) -> int:
+    import time
+    from diagrams.build import CONTROLLERS
+    from diagrams.playback import record, write_static_html
+    from diagrams.scenario import load_scenario
+    from diagrams.simulation import simulate
+    scenario = load_scenario(args.scenario)
+    controllers = list(CONTROLLERS) if args.controller == "all" else [args.controller]
+    results = {c: simulate(scenario, c, progress=True, duration=args.duration) for c in controllers}
+    if args.html:
+        size = write_static_html(results, Path(args.html), args.fps)
+        print(f"wrote {args.html} ({size / 1e6:.2f} MB, {args.fps:g} frames per second)")
+        return 0
+    from pydrake.geometry import StartMeshcat
+    meshcat = StartMeshcat()
+    record(meshcat, results, args.fps)
+    print(f"Meshcat: {meshcat.web_url()}  (the run plays in Open Controls > Animations; Ctrl-C stops)", flush=True)
+    try:
+        if args.serve_seconds is not None:
+            time.sleep(args.serve_seconds)
+        else:
+            while True:
+                time.sleep(3600)
+    except KeyboardInterrupt:
+        pass
     return 0
 
 
@@ -76,6 +104,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--reference", action="store_true",
                    help="run the per-block reference diagram instead of the fast one (same results)")
     r.set_defaults(func=_run)
+    pl = sub.add_parser("play", help="replay SCENARIO in Meshcat (served on localhost, or --html FILE)")
+    pl.add_argument("scenario")
+    pl.add_argument("--controller", default="ipsmc", choices=list(CONTROLLERS) + ["all"],
+                    help="one controller, or all of them side by side")
+    pl.add_argument("--html", help="write a self-contained static recording to this file instead of serving")
+    pl.add_argument("--fps", type=float, default=20.0, help="recording frame rate (default 20)")
+    pl.add_argument("--duration", type=float)
+    pl.add_argument("--serve-seconds", type=float, help="stop serving after this long (default: until Ctrl-C)")
+    pl.set_defaults(func=_play)
     b = sub.add_parser("bench", help="real-time factors against the all-C++ anchor; writes reports/benchmark.*")
     b.add_argument("--repeat", type=int, default=3)
     b.add_argument("--out", default="reports")

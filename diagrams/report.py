@@ -15,7 +15,7 @@ import numpy as np
 
 from diagrams.metrics import AFTER, AXES, HF_CUTOFF, compute_metrics, improvement
 from diagrams.scenario import Scenario, dump_scenario
-from diagrams.simulate import RunResult, simulate
+from diagrams.simulation import RunResult, simulate
 
 CLAIMS = {   # section 4, for the proposed controller (errors in m)
     "x": ("X error 1-2 cm, tracking 30 % better", 0.02, 30.0),
@@ -181,6 +181,8 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                                 m["force_error"]["rms_norm"], m["saturation_share"]])
         (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
         figs = _figures(results, scenario, tmp / "figures")
+        from diagrams.playback import FPS, write_static_html
+        playback_size = write_static_html(results, tmp / "playback.html", FPS)
         claims, words = claims_table(metrics)
         diverged = [f"- **{n}** {m['status']}." for n, m in metrics.items() if m["status"] != "ok"]
         md = [f"# heavyarm: {scenario.name}", "", scenario.description.strip(), "",
@@ -197,9 +199,14 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
         md += ["## The paper's claims beside the simulation", "",
                _md_table(["paper's claim", "measured (ipsmc)", "improvement after 4 s", "verdict"], claims), ""]
         md += words + [""]
+        md += ["## Playback", "",
+               f"[playback.html](playback.html): every arm replaying its run side by side in Meshcat "
+               f"({FPS:g} frames per second, {playback_size / 1e6:.1f} MB, opens offline; Open Controls > "
+               "Animations to play, pause and scrub). From the front arm back, 7 m apart: "
+               f"{', '.join(results)}. Black lines: the planned tool path; coloured: each controller's actual path.", ""]
         md += ["## Figures", ""] + [f"![{c}](figures/{n})\n\n{c}\n" for n, c in figs]
         md += ["## Files", "", "`metrics.json`, `metrics.csv`, `series_<controller>.npz` (every logged signal, "
-               "rows = samples), `scenario.yaml` (exactly what ran)."]
+               "rows = samples), `scenario.yaml` (exactly what ran), `playback.html`."]
         (tmp / "report.md").write_text("\n".join(md) + "\n")
         (tmp / "report.html").write_text(_html("\n".join(md), tmp))
         if out.exists():
@@ -214,8 +221,17 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
         raise
 
 
+def _inline(text: str) -> str:
+    """Escaped text with markdown's [links](href) and `code` spans."""
+    import html
+    import re
+    out = html.escape(text)
+    out = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', out)
+    return re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
+
+
 def _html(md: str, folder: Path) -> str:
-    """A minimal offline rendering of the report: tables, headings, lists, images inlined as base64."""
+    """A minimal offline rendering of the report: tables, headings, lists, links, images inlined as base64."""
     import html
     body, table = [], []
 
@@ -241,9 +257,9 @@ def _html(md: str, folder: Path) -> str:
             level = len(line) - len(line.lstrip("#"))
             body.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
         elif line.startswith("- "):
-            body.append(f"<li>{html.escape(line[2:])}</li>")
+            body.append(f"<li>{_inline(line[2:])}</li>")
         elif line.strip():
-            body.append(f"<p>{html.escape(line)}</p>")
+            body.append(f"<p>{_inline(line)}</p>")
     flush_table()
     style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
              "table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #bbb;padding:3px 6px}")

@@ -8,7 +8,7 @@ import pytest
 from conftest import random_joint_vectors
 from diagrams import load_scenario
 from diagrams.build import CONTROLLERS
-from diagrams.simulate import simulate
+from diagrams.simulation import simulate
 from systems import kinematics as kin
 from systems import reaching_laws as rl
 from systems.dynamics import ArmModel

@@ -1,0 +1,135 @@
+"""The playback and the report in a real headless Chromium (Debian's package, driven by Playwright).
+
+With CI=true a missing browser is a failure, never a skip.
+"""
+import io
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+@pytest.fixture(scope="module")
+def browser():
+    missing = None
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError as exc:
+        missing = f"playwright is not installed ({exc})"
+    if missing is None and not os.path.exists(CHROMIUM):
+        missing = f"no Chromium at {CHROMIUM} (Debian package chromium)"
+    if missing:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"browser tests must run in CI: {missing}")
+        pytest.skip(missing)
+    user_data = tempfile.mkdtemp(prefix="heavyarm-chromium-")
+    with sync_playwright() as p:
+        ctx = p.chromium.launch_persistent_context(user_data, executable_path=CHROMIUM, args=FLAGS, headless=True,
+                                                   viewport={"width": 1000, "height": 700})
+        yield ctx
+        ctx.close()
+    shutil.rmtree(user_data, ignore_errors=True)
+
+
+def arm_pixels(png: bytes) -> int:
+    """Pixels of the arm's orange paint (rgba 0.95 0.65 0.1 in the URDF), lit: the background is grey."""
+    from PIL import Image
+    a = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    r, g, b = a[..., 0], a[..., 1], a[..., 2]
+    return int(((r > 150) & (g > 80) & (g < 0.85 * r) & (b < 0.45 * g)).sum())
+
+
+def check_meshcat_page(page) -> None:
+    """The WebGL canvas exists, the arm is on screen, and the recording plays."""
+    page.wait_for_function("typeof viewer !== 'undefined' && viewer.animator.duration > 0", timeout=60000)
+    assert page.evaluate("document.querySelectorAll('canvas').length") >= 1
+    assert page.evaluate("viewer.renderer.getContext() instanceof WebGLRenderingContext || "
+                         "viewer.renderer.getContext() instanceof WebGL2RenderingContext")
+    page.evaluate("viewer.animator.reset(); viewer.animator.play()")
+    t0 = page.evaluate("viewer.animator.time")
+    time.sleep(0.6)
+    t1 = page.evaluate("viewer.animator.time")
+    assert t1 > t0 + 0.2, (t0, t1)
+    page.wait_for_timeout(300)
+    shown = arm_pixels(page.screenshot())
+    # the same view with the arms hidden: the orange pixels were the arms'
+    page.evaluate("viewer.handle_command({type: 'set_property', path: '/drake/visualizer', property: 'visible', value: false})")
+    page.wait_for_timeout(300)
+    hidden = arm_pixels(page.screenshot())
+    page.evaluate("viewer.handle_command({type: 'set_property', path: '/drake/visualizer', property: 'visible', value: true})")
+    assert shown > 300 and hidden < 0.05 * shown, (shown, hidden)
+
+
+@pytest.fixture(scope="module")
+def short_results():
+    from diagrams import load_scenario, simulate
+    s = load_scenario("paper")
+    return s, {c: simulate(s, c, duration=1.0) for c in ("ipsmc", "computed_torque")}
+
+
+def test_playback_html_renders_from_file(browser, short_results, tmp_path):
+    from diagrams.playback import write_static_html
+    _, results = short_results
+    path = tmp_path / "playback.html"
+    size = write_static_html(results, path)
+    assert 0 < size < 20e6
+    page = browser.new_page()
+    page.goto(path.as_uri())
+    check_meshcat_page(page)
+    assert page.evaluate("viewer.animator.duration") == pytest.approx(1.0, abs=0.1)
+    page.close()
+
+
+def test_report_html_images_and_playback_link(browser, short_results, tmp_path):
+    from diagrams.report import write_report
+    s, results = short_results
+    out = tmp_path / "rep"
+    write_report(results, s, out)
+    page = browser.new_page()
+    page.goto((out / "report.html").as_uri())
+    page.wait_for_load_state("load")
+    n = page.evaluate("document.images.length")
+    assert n >= 8
+    assert page.evaluate("Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)")
+    link = page.locator('a[href="playback.html"]')
+    assert link.count() == 1
+    link.click()
+    page.wait_for_load_state("load")
+    assert page.url.endswith("/playback.html")
+    check_meshcat_page(page)
+    page.close()
+
+
+def test_live_play_server_answers_and_renders(browser):
+    proc = subprocess.Popen([sys.executable, "-m", "diagrams.cli", "play", "paper", "--controller", "ipsmc",
+                             "--duration", "0.5", "--serve-seconds", "120"], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        url = None
+        deadline = time.time() + 120
+        while time.time() < deadline and url is None:
+            line = proc.stdout.readline()
+            if not line and proc.poll() is not None:
+                break
+            m = re.search(r"Meshcat: (http://localhost:\d+)", line)
+            url = m.group(1) if m else None
+        assert url, "heavyarm play printed no localhost URL"
+        page = browser.new_page()
+        page.goto(url)
+        check_meshcat_page(page)
+        page.close()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
