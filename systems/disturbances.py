@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from systems import kinematics as kin
+from heavyarm.systems import kinematics as kin
 
 WHERE = ("joints123", "cartesian")
 

@@ -17,7 +17,7 @@ from pydrake.multibody.tree import MultibodyForces
 class ArmModel:
     """A controller's model of the arm: a finalized MultibodyPlant and its own context.
 
-    What the controller believes the payload weighs is the plant's (diagrams.plant.make_model_plant).
+    What the controller believes the payload weighs is the plant's (heavyarm.diagrams.recipe.plant.make_model_plant).
     """
 
     def __init__(self, plant):

@@ -6,7 +6,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
-from systems import kinematics as kin
+from heavyarm.systems import kinematics as kin
 
 
 class EndEffectorState(LeafSystem):

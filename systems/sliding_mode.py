@@ -26,9 +26,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from systems import kinematics as kin
-from systems.dynamics import ArmModel
-from systems.reaching_laws import ReachingLawParams, make_reaching_law
+from heavyarm.systems import kinematics as kin
+from heavyarm.systems.dynamics import ArmModel
+from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
 
 SCALES = ("force", "inertia")
 

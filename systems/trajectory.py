@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from systems import kinematics as kin
+from heavyarm.systems import kinematics as kin
 
 
 def quintic(t, q0, q1, duration):

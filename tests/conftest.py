@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
-from systems.kinematics import Q_HOME, Q_LOWER, Q_UPPER  # noqa: E402
+from heavyarm.systems.kinematics import Q_HOME, Q_LOWER, Q_UPPER  # noqa: E402
 
 
 def random_joint_vectors(n: int, seed: int = 0, equal_split: bool = False) -> np.ndarray:
@@ -27,6 +26,6 @@ def corner_joint_vectors() -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def model_plant():
-    from diagrams.plant import make_model_plant
+    from heavyarm.diagrams.recipe.plant import make_model_plant
     plant = make_model_plant()
     return plant, plant.CreateDefaultContext()

@@ -4,13 +4,13 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from diagrams.plant import make_model_plant, make_plant
-from systems import trajectory
-from systems.dynamics import ArmModel
-from systems.kinematics import Q_HOME
-from systems.reaching_laws import ReachingLawParams
-from systems.sensors import ForceSensor
-from systems.sliding_mode import SlidingModeController
+from heavyarm.diagrams.recipe.plant import make_model_plant, make_plant
+from heavyarm.systems import trajectory
+from heavyarm.systems.dynamics import ArmModel
+from heavyarm.systems.kinematics import Q_HOME
+from heavyarm.systems.reaching_laws import ReachingLawParams
+from heavyarm.systems.sensors import ForceSensor
+from heavyarm.systems.sliding_mode import SlidingModeController
 
 DT = 1e-3
 # Start clear of the joint limits (q1, q4 and q5 sit on their lower limits at home, where SAP's
@@ -29,7 +29,7 @@ def smc_run(law, params, Lambda, T, q0_offset):
     builder.Connect(smc.GetOutputPort("tau_p"), plant.get_actuation_input_port())
     log_s = LogVectorOutput(smc.GetOutputPort("s"), builder, DT)
     log_x = LogVectorOutput(ref.GetOutputPort("x_r"), builder, DT)
-    from systems.sensors import EndEffectorState
+    from heavyarm.systems.sensors import EndEffectorState
     ee = builder.AddSystem(EndEffectorState())
     builder.Connect(plant.get_state_output_port(), ee.get_input_port())
     log_e = LogVectorOutput(ee.GetOutputPort("x_e"), builder, DT)

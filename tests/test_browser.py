@@ -74,13 +74,13 @@ def check_meshcat_page(page) -> None:
 
 @pytest.fixture(scope="module")
 def short_results():
-    from diagrams import load_scenario, simulate
+    from heavyarm.diagrams import load_scenario, simulate
     s = load_scenario("paper")
     return s, {c: simulate(s, c, duration=1.0) for c in ("ipsmc", "computed_torque")}
 
 
 def test_playback_html_renders_from_file(browser, short_results, tmp_path):
-    from diagrams.playback import write_static_html
+    from heavyarm.diagrams.experiment.playback import write_static_html
     _, results = short_results
     path = tmp_path / "playback.html"
     size = write_static_html(results, path)
@@ -93,7 +93,7 @@ def test_playback_html_renders_from_file(browser, short_results, tmp_path):
 
 
 def test_report_html_images_and_playback_link(browser, short_results, tmp_path):
-    from diagrams.report import write_report
+    from heavyarm.diagrams.experiment.report import write_report
     s, results = short_results
     out = tmp_path / "rep"
     write_report(results, s, out)
@@ -113,7 +113,7 @@ def test_report_html_images_and_playback_link(browser, short_results, tmp_path):
 
 
 def test_live_play_server_answers_and_renders(browser):
-    proc = subprocess.Popen([sys.executable, "-m", "diagrams.cli", "play", "paper", "--controller", "ipsmc",
+    proc = subprocess.Popen([sys.executable, "-m", "heavyarm.diagrams.cli", "play", "paper", "--controller", "ipsmc",
                              "--duration", "0.5", "--serve-seconds", "120"], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:

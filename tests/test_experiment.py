@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from diagrams import load_scenario, simulate
-from diagrams.report import compare, recompute_metrics
-from diagrams.scenario import SCENARIO_DIR
+from heavyarm.diagrams import load_scenario, simulate
+from heavyarm.diagrams.experiment.report import compare, recompute_metrics
+from heavyarm.diagrams.experiment.scenario import SCENARIO_DIR
 
 PAPER = load_scenario("paper")
 
@@ -84,7 +84,7 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, text, needle):
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("old")
-    p = subprocess.run([sys.executable, "-m", "diagrams.cli", "compare", str(f), "--out", str(out)], cwd=ROOT,
+    p = subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "compare", str(f), "--out", str(out)], cwd=ROOT,
                        capture_output=True, text=True)
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from conftest import random_joint_vectors
-from diagrams import load_scenario
-from diagrams.build import CONTROLLERS
-from diagrams.simulation import simulate
-from systems import kinematics as kin
-from systems import reaching_laws as rl
-from systems.dynamics import ArmModel
+from heavyarm.diagrams import load_scenario
+from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+from heavyarm.diagrams.experiment.simulation import simulate
+from heavyarm.systems import kinematics as kin
+from heavyarm.systems import reaching_laws as rl
+from heavyarm.systems.dynamics import ArmModel
 
 
 @pytest.mark.parametrize("frame", kin.FRAMES)
@@ -35,7 +35,7 @@ def A6n(q, v, w):
 
 
 def test_joint_forces_equal_mass_matrix_bias_and_gravity(model_plant):
-    from diagrams.plant import make_model_plant
+    from heavyarm.diagrams.recipe.plant import make_model_plant
     model = ArmModel(make_model_plant())
     rng = np.random.default_rng(1)
     for q in random_joint_vectors(100, seed=13):

@@ -4,8 +4,8 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from conftest import corner_joint_vectors, random_joint_vectors
-from systems import kinematics as kin
-from systems.kinematics import (FRAMES, Q_HOME, Q_LOWER, Q_UPPER, UnreachablePoseError, coupled_jacobian,
+from heavyarm.systems import kinematics as kin
+from heavyarm.systems.kinematics import (FRAMES, Q_HOME, Q_LOWER, Q_UPPER, UnreachablePoseError, coupled_jacobian,
                                 coupled_jacobian_pinv, forward_kinematics, forward_kinematics_dh,
                                 geometric_jacobian, inverse_kinematics, jacobian_dot_times_v)
 

@@ -5,7 +5,7 @@ import sys
 import numpy as np
 
 from conftest import ROOT
-from systems.kinematics import Q_HOME, Q_UPPER
+from heavyarm.systems.kinematics import Q_HOME, Q_UPPER
 
 sys.path.insert(0, str(ROOT / "urdf"))
 import generate_urdf as gen  # noqa: E402
@@ -42,7 +42,7 @@ def by_hand(q):
 
 
 def test_statics_match_hand_moments(model_plant):
-    from diagrams.summary import full_extension, holding_forces
+    from heavyarm.diagrams.recipe.arm import full_extension, holding_forces
     plant, ctx = model_plant
     for q in (Q_HOME, full_extension()):
         lift, luff = by_hand(q)
@@ -53,7 +53,7 @@ def test_statics_match_hand_moments(model_plant):
 
 
 def test_effort_limits_exceed_worst_static_load(model_plant):
-    from diagrams.summary import effort_limits, worst_holding_forces
+    from heavyarm.diagrams.recipe.arm import effort_limits, worst_holding_forces
     plant, ctx = model_plant
     worst = worst_holding_forces(plant, ctx)
     limits = effort_limits(plant)
@@ -68,14 +68,14 @@ def test_plant_default_is_home_and_limits_are_table1(model_plant):
 
 
 def test_discrete_and_continuous_plants():
-    from diagrams.plant import make_plant
+    from heavyarm.diagrams.recipe.plant import make_plant
     for dt in (1e-3, 0.0):
         _, plant, _ = make_plant(time_step=dt)
         assert plant.time_step() == dt and plant.num_actuators() == 6
 
 
 def test_cli_model_prints_summary():
-    out = subprocess.run([sys.executable, "-m", "diagrams.cli", "model"], cwd=ROOT, capture_output=True,
+    out = subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "model"], cwd=ROOT, capture_output=True,
                          text=True, check=True).stdout
     for word in ("q1_lift", "q6_wrist", "payload", "static holding force", "reach envelope", "limit"):
         assert word in out

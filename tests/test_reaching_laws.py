@@ -4,7 +4,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from systems.reaching_laws import ReachingLawParams, ipsmc, make_reaching_law, nfal, reaching_study
+from heavyarm.systems.reaching_laws import ReachingLawParams, ipsmc, make_reaching_law, nfal, reaching_study
 
 P = ReachingLawParams()
 

@@ -5,10 +5,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Sine
 
-from systems.disturbances import DisturbanceParams, DisturbanceSource, JointFriction, disturbance
-from systems.force import ForceController, SelectionMixer, force_law, selection_mix
-from systems.impedance import ImpedanceFilter, impedance_step_response, impedance_transfer
-from systems.kinematics import Q_HOME, geometric_jacobian
+from heavyarm.systems.disturbances import DisturbanceParams, DisturbanceSource, JointFriction, disturbance
+from heavyarm.systems.force import ForceController, SelectionMixer, force_law, selection_mix
+from heavyarm.systems.impedance import ImpedanceFilter, impedance_step_response, impedance_transfer
+from heavyarm.systems.kinematics import Q_HOME, geometric_jacobian
 
 M, B, K = 1.0, 100.0, 400.0
 DT = 1e-3

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from systems.kinematics import (  # noqa: E402
+from heavyarm.systems.kinematics import (  # noqa: E402
     A6, DH_TABLE, JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER, dh_chain, dh_link_transform, tool_offset)
 
 G = 9.81

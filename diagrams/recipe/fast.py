@@ -19,10 +19,10 @@ from pydrake.systems.primitives import (Adder, Demultiplexer, LinearSystem, LogV
                                         Multiplexer, Saturation, SymbolicVectorSystem, TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
-from systems import kinematics as kin
-from systems import trajectory
-from systems.force import expected_payload_force
-from systems.impedance import impedance_discretization
+from heavyarm.systems import kinematics as kin
+from heavyarm.systems import trajectory
+from heavyarm.systems.force import expected_payload_force
+from heavyarm.systems.impedance import impedance_discretization
 
 
 def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float = 9.81):

@@ -7,13 +7,13 @@ from pathlib import Path
 
 
 def _model(args) -> int:
-    from diagrams.summary import model_summary
+    from heavyarm.diagrams.recipe.arm import model_summary
     print(model_summary())
     return 0
 
 
 def _controllers(text):
-    from diagrams.build import CONTROLLERS
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     names = [c for c in text.replace(",", " ").split() if c]
     for c in names:
         if c not in CONTROLLERS:
@@ -22,9 +22,9 @@ def _controllers(text):
 
 
 def _compare(args) -> int:
-    from diagrams.build import CONTROLLERS
-    from diagrams.report import compare, summary_table
-    from diagrams.scenario import load_scenario
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+    from heavyarm.diagrams.experiment.report import compare, summary_table
+    from heavyarm.diagrams.experiment.scenario import load_scenario
     scenario = load_scenario(args.scenario)
     out = Path(args.out or f"reports/{scenario.name}")
     controllers = args.controllers or list(CONTROLLERS)
@@ -35,9 +35,9 @@ def _compare(args) -> int:
 
 
 def _run(args) -> int:
-    from diagrams.report import summary_table, write_report
-    from diagrams.scenario import load_scenario
-    from diagrams.simulation import simulate
+    from heavyarm.diagrams.experiment.report import summary_table, write_report
+    from heavyarm.diagrams.experiment.scenario import load_scenario
+    from heavyarm.diagrams.experiment.simulation import simulate
     scenario = load_scenario(args.scenario)
     r = simulate(scenario, args.controller, progress=True, duration=args.duration, fast=not args.reference)
     print(summary_table({args.controller: r}))
@@ -49,10 +49,10 @@ def _run(args) -> int:
 
 def _play(args) -> int:
     import time
-    from diagrams.build import CONTROLLERS
-    from diagrams.playback import record, write_static_html
-    from diagrams.scenario import load_scenario
-    from diagrams.simulation import simulate
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+    from heavyarm.diagrams.experiment.playback import record, write_static_html
+    from heavyarm.diagrams.experiment.scenario import load_scenario
+    from heavyarm.diagrams.experiment.simulation import simulate
     scenario = load_scenario(args.scenario)
     controllers = list(CONTROLLERS) if args.controller == "all" else [args.controller]
     results = {c: simulate(scenario, c, progress=True, duration=args.duration) for c in controllers}
@@ -76,7 +76,7 @@ def _play(args) -> int:
 
 
 def _bench(args) -> int:
-    from diagrams.bench import benchmark_md, run_benchmark, write_benchmark
+    from heavyarm.diagrams.experiment.bench import benchmark_md, run_benchmark, write_benchmark
     result = run_benchmark(repeat=args.repeat, compare_wall=not args.no_compare)
     write_benchmark(result, Path(args.out))
     print(benchmark_md(result))
@@ -85,7 +85,7 @@ def _bench(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from diagrams.build import CONTROLLERS
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     p = argparse.ArgumentParser(prog="heavyarm", description="Hybrid IPSMC control of a heavy long manipulator (Drake)")
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("model", help="print the arm model summary")
@@ -122,7 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from diagrams.scenario import ScenarioError
+    from heavyarm.diagrams.experiment.scenario import ScenarioError
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)

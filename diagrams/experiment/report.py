@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.metrics import AFTER, AXES, HF_CUTOFF, compute_metrics, improvement
-from diagrams.scenario import Scenario, dump_scenario
-from diagrams.simulation import RunResult, simulate
+from heavyarm.diagrams.experiment.metrics import AFTER, AXES, HF_CUTOFF, compute_metrics, improvement
+from heavyarm.diagrams.experiment.scenario import Scenario, dump_scenario
+from heavyarm.diagrams.experiment.simulation import RunResult, simulate
 
 CLAIMS = {   # section 4, for the proposed controller (errors in m)
     "x": ("X error 1-2 cm, tracking 30 % better", 0.02, 30.0),
@@ -49,7 +49,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         plt.close(fig)
         out.append((name, caption))
 
-    from diagrams.build import plan_of
+    from heavyarm.diagrams.recipe.figure5 import plan_of
     plan = plan_of(scenario)
     q_r = np.array([plan(ti)[0] for ti in t[::10]])
     fig, axs = plt.subplots(2, 3, figsize=(11, 5))
@@ -181,7 +181,7 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                                 m["force_error"]["rms_norm"], m["saturation_share"]])
         (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
         figs = _figures(results, scenario, tmp / "figures")
-        from diagrams.playback import FPS, write_static_html
+        from heavyarm.diagrams.experiment.playback import FPS, write_static_html
         playback_size = write_static_html(results, tmp / "playback.html", FPS)
         claims, words = claims_table(metrics)
         diverged = [f"- **{n}** {m['status']}." for n, m in metrics.items() if m["status"] != "ok"]

@@ -13,16 +13,16 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, Saturation
 
-from diagrams.plant import make_model_plant, make_plant
-from diagrams.scenario import Scenario
-from diagrams.summary import effort_limits
-from systems import trajectory
-from systems.disturbances import DisturbanceSource, JointFriction
-from systems.dynamics import ArmModel
-from systems.force import ExpectedForce, ForceController, SelectionMixer
-from systems.impedance import ImpedanceFilter
-from systems.sensors import EndEffectorState, ForceSensor
-from systems.sliding_mode import SlidingModeController
+from heavyarm.diagrams.recipe.plant import make_model_plant, make_plant
+from heavyarm.diagrams.experiment.scenario import Scenario
+from heavyarm.diagrams.recipe.arm import effort_limits
+from heavyarm.systems import trajectory
+from heavyarm.systems.disturbances import DisturbanceSource, JointFriction
+from heavyarm.systems.dynamics import ArmModel
+from heavyarm.systems.force import ExpectedForce, ForceController, SelectionMixer
+from heavyarm.systems.impedance import ImpedanceFilter
+from heavyarm.systems.sensors import EndEffectorState, ForceSensor
+from heavyarm.systems.sliding_mode import SlidingModeController
 
 HYBRID = ("ipsmc", "power", "sign")
 CONTROLLERS = HYBRID + ("computed_torque", "impedance")
@@ -182,7 +182,7 @@ def _position_loop(s: Scenario, controller: str, fast: bool):
 
 def build_fast(s: Scenario, controller: str = "ipsmc", meshcat=None, measure_force: bool = True) -> Built:
     """Figure 5 with C++ primitives wherever Drake has one (diagrams.fast says which)."""
-    from diagrams import fast as F
+    from heavyarm.diagrams.recipe import fast as F
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     dt = s.time_step

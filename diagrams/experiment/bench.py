@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from diagrams.build import CONTROLLERS, build
-from diagrams.scenario import load_scenario
+from heavyarm.diagrams.recipe.figure5 import CONTROLLERS, build
+from heavyarm.diagrams.experiment.scenario import load_scenario
 
 
 def realtime_factor(scenario, controller, fast=True, measure_force=True) -> float:
@@ -78,7 +78,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             "anchor_rtf_median": statistics.median(d["anchor_rtf"]), "samples": d}
     result["profile_ipsmc"] = profile("ipsmc", scenario)
     if compare_wall:
-        from diagrams.report import compare
+        from heavyarm.diagrams.experiment.report import compare
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
             compare(scenario, Path(tmp) / "report", list(CONTROLLERS), progress=False)

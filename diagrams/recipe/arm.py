@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from diagrams.plant import make_model_plant
-from systems.kinematics import (JOINT_IS_PRISMATIC, JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER,
+from heavyarm.diagrams.recipe.plant import make_model_plant
+from heavyarm.systems.kinematics import (JOINT_IS_PRISMATIC, JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER,
                                 forward_kinematics)
 
 

@@ -8,9 +8,9 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
-from systems.kinematics import JOINT_NAMES, Q_HOME
+from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME
 
-URDF = Path(__file__).resolve().parents[1] / "urdf" / "heavy_long_arm.urdf"
+URDF = Path(__file__).resolve().parents[2] / "urdf" / "heavy_long_arm.urdf"   # heavyarm.urdf (package data)
 DEFAULT_TIME_STEP = 1e-3
 PAYLOAD_BODY = "payload"
 PAYLOAD_WELD = "payload_weld"

@@ -69,8 +69,8 @@ def compute_metrics(result) -> dict:
 
 @functools.lru_cache(maxsize=1)
 def _effort_limits() -> np.ndarray:
-    from diagrams.plant import make_model_plant
-    from diagrams.summary import effort_limits
+    from heavyarm.diagrams.recipe.plant import make_model_plant
+    from heavyarm.diagrams.recipe.arm import effort_limits
     return effort_limits(make_model_plant())
 
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from systems.disturbances import DisturbanceParams
-from systems.kinematics import JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
-from systems.reaching_laws import ReachingLawParams
+from heavyarm.systems.disturbances import DisturbanceParams
+from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
+from heavyarm.systems.reaching_laws import ReachingLawParams
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 

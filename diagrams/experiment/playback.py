@@ -17,8 +17,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from diagrams.plant import urdf_text
-from systems.kinematics import JOINT_NAMES
+from heavyarm.diagrams.recipe.plant import urdf_text
+from heavyarm.systems.kinematics import JOINT_NAMES
 
 FPS = 20.0          # frames per second of the recording: 10 s of five arms is about 0.3 MB of frames
 SPACING = 7.0       # m between arms along base x

@@ -9,9 +9,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from diagrams.build import build
-from diagrams.scenario import Scenario
-from systems.kinematics import Q_LOWER, Q_UPPER
+from heavyarm.diagrams.recipe.figure5 import build
+from heavyarm.diagrams.experiment.scenario import Scenario
+from heavyarm.systems.kinematics import Q_LOWER, Q_UPPER
 
 AXES = ("x", "y", "z")
 LIMIT_SLACK = 1e-3      # m or rad beyond Table 1's range that counts as leaving it
@@ -67,7 +67,7 @@ def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = Fal
 
     ``fast`` picks the fast diagram (default) or the per-block reference one; they agree to rounding.
     """
-    from diagrams.metrics import compute_metrics
+    from heavyarm.diagrams.experiment.metrics import compute_metrics
     T = scenario.duration if duration is None else duration
     if T > scenario.duration:
         scenario = dataclasses.replace(scenario, duration=T)

@@ -1,0 +1,5 @@
+import sys
+
+from heavyarm.diagrams.cli.main import main
+
+sys.exit(main())
