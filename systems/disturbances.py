@@ -50,6 +50,38 @@ def joint_friction(qd, f_v: float, f_s: float, v_s: float) -> np.ndarray:
     return f_v * qd + f_s * np.tanh(qd / v_s)
 
 
+def symbolic_disturbance(p: DisturbanceParams, friction, continuous_states: bool = False):
+    """-(f_dis + f_fric)(t, qdot) as pydrake.symbolic expressions: the keyword arguments of a C++
+    ``SymbolicVectorSystem`` (input: the plant state x (12); output: the applied generalized force).
+
+    The same terms as ``disturbance`` and ``joint_friction``; None when a term needs more than
+    (t, qdot) (seeded noise, the Cartesian periodic term).  ``continuous_states`` adds one dummy
+    state with zero derivative (for diagrams with continuous states: see recipe.parts.add_disturbance).
+    """
+    from pydrake.symbolic import MakeVectorVariable, Variable, cos, if_then_else, sin, tanh
+    if p.enabled and (p.noise_std > 0 or p.periodic_where != "joints123"):
+        return None
+    x = MakeVectorVariable(12, "x")
+    t = Variable("t")
+    out = []
+    for i in range(6):
+        v = x[6 + i]
+        f = friction.f_v * v + friction.f_s * tanh(v / friction.v_s)
+        if p.enabled:
+            sg = if_then_else(v > 0, 1.0, if_then_else(v < 0, -1.0, 0.0))
+            d = p.sign_gain * sg + p.viscous_gain * v
+            if i < 3:
+                w = p.periodic_frequency * t
+                d = d + p.periodic_amplitude * (cos(w) if i == 1 else sin(w))
+            f = f + p.scale * d
+        out.append(-f)
+    kw = dict(time=t, input=x, output=out)
+    if continuous_states:
+        z = MakeVectorVariable(1, "z")
+        kw.update(state=z, dynamics=[0.0 * z[0]])
+    return kw
+
+
 class DisturbanceSource(LeafSystem):
     """Section 4's f_dis, every term switchable and scalable, with an optional seeded noise.
 

@@ -29,6 +29,19 @@ def selection_mix(tau_p, tau_f, S, mode: str = "additive"):
     raise ValueError(f"mixing mode must be 'literal' or 'additive', got {mode!r}")
 
 
+def selection_matrices(S, mode: str = "additive"):
+    """Eq. (26) as two gains: tau = S_p tau_p + S_f tau_f (``selection_mix`` as matrices)."""
+    S = np.asarray(S, dtype=float)
+    if mode not in ("literal", "additive"):
+        raise ValueError(f"mixing mode must be 'literal' or 'additive', got {mode!r}")
+    return np.diag(S if mode == "literal" else np.ones_like(S)), np.diag(1.0 - S)
+
+
+def force_law_matrix(K_fp) -> np.ndarray:
+    """Eq. (25) as a gain on [F_d, F_e] (6): F_f = (1 + K_fp) F_d - K_fp F_e (3x6)."""
+    return np.hstack([(1.0 + K_fp) * np.eye(3), -K_fp * np.eye(3)])
+
+
 def saturate(tau, limits):
     """Clip at the actuator limits; returns (tau, saturated flags as 0/1)."""
     clipped = np.clip(tau, -limits, limits)

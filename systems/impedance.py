@@ -35,6 +35,34 @@ def impedance_discretization(M_d, B_d, K_d, dt: float):
     return Ad, Bd
 
 
+def impedance_state_space(M_d, B_d, K_d, dt: float):
+    """Eqs. (12)-(13) as a discrete state-space system (A, B, C, D) at period ``dt`` (exact ZOH).
+
+    Input u = [x_r, xdot_r, xddot_r (18), F_I (3), F_e (3)]; state z = [e (3), e_dot (3)] with
+    e = x_d - x_r on the translational axes; output [x_d, xdot_d, xddot_d (18), e (3)], with
+    xddot_d = xddot_r + (E_f - B_d e' - K_d e) / M_d and E_f = F_I - F_e.  The orientation and
+    telescope-split axes pass through.
+    """
+    Ad, Bd = impedance_discretization(np.full(3, M_d), np.full(3, B_d), np.full(3, K_d), dt)
+    A, Bf = np.zeros((6, 6)), np.zeros((6, 3))
+    for i in range(3):
+        idx = [i, 3 + i]
+        A[np.ix_(idx, idx)] = Ad[i]
+        Bf[idx, i] = Bd[i]
+    I3 = np.eye(3)
+    B = np.hstack([np.zeros((6, 18)), Bf, -Bf])
+    C, D = np.zeros((21, 6)), np.zeros((21, 24))
+    D[:18, :18] = np.eye(18)
+    C[0:3, 0:3] = I3                      # x_d = x_r + e
+    C[6:9, 3:6] = I3                      # xdot_d = xdot_r + e'
+    C[12:15, 0:3] = -K_d / M_d * I3       # xddot_d = xddot_r + (E_f - B e' - K e) / M
+    C[12:15, 3:6] = -B_d / M_d * I3
+    D[12:15, 18:21] = I3 / M_d
+    D[12:15, 21:24] = -I3 / M_d
+    C[18:21, 0:3] = I3                    # e
+    return A, B, C, D
+
+
 def impedance_step_response(t, E_f: float, M_d: float, B_d: float, K_d: float) -> np.ndarray:
     """Analytic offset e(t) of M e'' + B e' + K e = E_f from rest, overdamped or underdamped."""
     t = np.asarray(t, dtype=float)

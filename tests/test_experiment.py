@@ -28,7 +28,7 @@ def test_scenarios_load_and_paper_values():
 
 def test_compare_writes_every_file_and_metrics_recompute(tmp_path):
     out = tmp_path / "rep"
-    compare(PAPER, out, ["ipsmc", "computed_torque"], progress=False, duration=0.3)
+    compare(PAPER, out, ["ipsmc", "computed_torque"], duration=0.3)
     for f in ("report.md", "report.html", "metrics.json", "metrics.csv", "scenario.yaml",
               "series_ipsmc.npz", "series_computed_torque.npz", "figures/fig07_joint_plan.png",
               "figures/fig08_cartesian_path.png", "figures/fig09_x_tracking.png", "figures/fig10_y_tracking.png",
@@ -44,27 +44,28 @@ def test_same_seed_same_result():
     s = dataclasses.replace(PAPER, disturbance=dataclasses.replace(PAPER.disturbance, noise_std=5.0))
     a = simulate(s, "ipsmc", duration=0.3)
     b = simulate(s, "ipsmc", duration=0.3)
-    for k in a.series:
-        assert np.array_equal(a.series[k], b.series[k])
+    assert set(a.signals) == set(b.signals)
+    for k in a.signals:
+        assert np.array_equal(a.signals[k], b.signals[k])
     c = simulate(dataclasses.replace(s, seed=1), "ipsmc", duration=0.3)
-    assert not np.array_equal(a.series["tau"], c.series["tau"])
+    assert not np.array_equal(a["tau"], c["tau"])
 
 
 def test_computed_torque_tracks_plan_without_disturbance():
     s = dataclasses.replace(PAPER, disturbance=dataclasses.replace(PAPER.disturbance, enabled=False),
                             friction=dataclasses.replace(PAPER.friction, f_v=0.0, f_s=0.0))
     r = simulate(s, "computed_torque", duration=3.0)
-    assert r.status == "ok"
+    assert r.success and r.message == "finished"
     for ax in "xyz":
         assert np.abs(r.tracking_error(ax)).max() < 1e-3
 
 
 def test_sign_law_chatters_more_than_ipsmc_on_paper():
     m = {c: simulate(PAPER, c, duration=3.0).metrics for c in ("ipsmc", "sign")}
-    tv = {c: sum(x["tv_per_s"] for x in m[c]["chattering"].values()) for c in m}
-    assert m["sign"]["status"] == m["ipsmc"]["status"] == "ok"
+    tv = {c: sum(x.tv_per_s for x in m[c].chattering.values()) for c in m}
+    assert m["sign"].success and m["ipsmc"].success
     assert tv["sign"] > 2 * tv["ipsmc"]
-    assert m["sign"]["chattering_index"] > m["ipsmc"]["chattering_index"]
+    assert m["sign"].chattering_index > m["ipsmc"].chattering_index
 
 
 BAD = [
@@ -95,7 +96,8 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, text, needle):
 
 def test_divergence_is_reported():
     r = simulate(load_scenario("paper_si_literal"), "ipsmc", duration=2.0)
-    assert r.status.startswith("diverged:") and r.metrics["status"] == r.status
+    assert not r.success and r.message.startswith("diverged:") and r.metrics.message == r.message
+    assert r.t[-1] < 2.0        # the monitor stopped the run
 
 
 def test_committed_report_reproduces():
@@ -103,6 +105,6 @@ def test_committed_report_reproduces():
     stored = json.loads((folder / "metrics.json").read_text())
     assert recompute_metrics(folder) == stored
     r = simulate(PAPER, "ipsmc")
-    ours = r.metrics["tracking"]
+    ours = r.metrics.tracking
     for ax in "xyz":
-        assert ours[ax]["rms"] == pytest.approx(stored["ipsmc"]["tracking"][ax]["rms"], rel=1e-6, abs=1e-12)
+        assert ours[ax].rms == pytest.approx(stored["ipsmc"]["tracking"][ax]["rms"], rel=1e-9, abs=1e-12)

@@ -1,14 +1,12 @@
-"""The optimised hot path equals the plain one: kinematics, solves, dynamics, laws, and the whole
-fast diagram against the per-block reference diagram (issue: speed)."""
+"""The optimised hot path equals the plain one: fused kinematics, structured solves, the model torque
+and the scalar reaching laws against their plain formulas (the recipe's blocks are held against
+their numpy mathematics in test_recipe.py)."""
 import dataclasses
 
 import numpy as np
 import pytest
 
 from conftest import random_joint_vectors
-from heavyarm.diagrams import load_scenario
-from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
-from heavyarm.diagrams.experiment.simulation import simulate
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems import reaching_laws as rl
 from heavyarm.systems.dynamics import ArmModel
@@ -59,25 +57,3 @@ def test_scalar_laws_equal_the_vectorised_formulas(variant, literal):
     assert np.allclose(got, want, rtol=1e-14, atol=1e-300)
     assert np.allclose(rl.make_reaching_law("power", p)(s), rl.power(s, p.eps, p.power_alpha), rtol=1e-14)
     assert np.array_equal(rl.make_reaching_law("sign", p)(s), rl.sign(s, p.eps))
-
-
-@pytest.mark.parametrize("controller", CONTROLLERS)
-def test_fast_diagram_equals_reference_diagram(controller):
-    s = load_scenario("paper")
-    fast = simulate(s, controller, duration=1.0, fast=True)
-    ref = simulate(s, controller, duration=1.0, fast=False)
-    assert set(fast.series) == set(ref.series)
-    for name in ref.series:
-        a, b = fast.series[name], ref.series[name]
-        scale = max(1.0, np.abs(b).max())
-        assert a.shape == b.shape and np.abs(a - b).max() <= 1e-9 * scale, name
-
-
-def test_fast_diagram_with_python_disturbance_equals_reference():
-    s = load_scenario("paper")
-    s = dataclasses.replace(s, disturbance=dataclasses.replace(s.disturbance, periodic_where="cartesian",
-                                                               noise_std=3.0))
-    fast = simulate(s, "ipsmc", duration=0.5, fast=True)
-    ref = simulate(s, "ipsmc", duration=0.5, fast=False)
-    for name in ref.series:
-        assert np.abs(fast.series[name] - ref.series[name]).max() <= 1e-9 * max(1.0, np.abs(ref.series[name]).max())

@@ -21,6 +21,13 @@ def _controllers(text):
     return names
 
 
+def _progress(controller: str, t: float, T: float) -> None:
+    bar = int(30 * t / T) if T > 0 else 30
+    end = "\n" if t >= T - 1e-12 else ""
+    print(f"\r  {controller:<16}[{'#' * bar}{'.' * (30 - bar)}] {t:5.1f}/{T:.1f} s", end=end, file=sys.stderr,
+          flush=True)
+
+
 def _compare(args) -> int:
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     from heavyarm.diagrams.experiment.report import compare, summary_table
@@ -28,7 +35,7 @@ def _compare(args) -> int:
     scenario = load_scenario(args.scenario)
     out = Path(args.out or f"reports/{scenario.name}")
     controllers = args.controllers or list(CONTROLLERS)
-    results = compare(scenario, out, controllers, progress=True, duration=args.duration)
+    results = compare(scenario, out, controllers, progress=_progress, duration=args.duration)
     print(summary_table(results))
     print(f"wrote {out}/report.md and report.html")
     return 0
@@ -39,7 +46,7 @@ def _run(args) -> int:
     from heavyarm.diagrams.experiment.scenario import load_scenario
     from heavyarm.diagrams.experiment.simulation import simulate
     scenario = load_scenario(args.scenario)
-    r = simulate(scenario, args.controller, progress=True, duration=args.duration, fast=not args.reference)
+    r = simulate(scenario, args.controller, progress=_progress, duration=args.duration)
     print(summary_table({args.controller: r}))
     if args.out:
         write_report({args.controller: r}, scenario, Path(args.out))
@@ -55,7 +62,7 @@ def _play(args) -> int:
     from heavyarm.diagrams.experiment.simulation import simulate
     scenario = load_scenario(args.scenario)
     controllers = list(CONTROLLERS) if args.controller == "all" else [args.controller]
-    results = {c: simulate(scenario, c, progress=True, duration=args.duration) for c in controllers}
+    results = {c: simulate(scenario, c, progress=_progress, duration=args.duration) for c in controllers}
     if args.html:
         size = write_static_html(results, Path(args.html), args.fps)
         print(f"wrote {args.html} ({size / 1e6:.2f} MB, {args.fps:g} frames per second)")
@@ -101,8 +108,6 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--controller", default="ipsmc", choices=CONTROLLERS)
     r.add_argument("--out")
     r.add_argument("--duration", type=float)
-    r.add_argument("--reference", action="store_true",
-                   help="run the per-block reference diagram instead of the fast one (same results)")
     r.set_defaults(func=_run)
     pl = sub.add_parser("play", help="replay SCENARIO in Meshcat (served on localhost, or --html FILE)")
     pl.add_argument("scenario")

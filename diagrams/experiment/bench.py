@@ -23,9 +23,9 @@ from heavyarm.diagrams.recipe.figure5 import CONTROLLERS, build
 from heavyarm.diagrams.experiment.scenario import load_scenario
 
 
-def realtime_factor(scenario, controller, fast=True, measure_force=True) -> float:
+def realtime_factor(scenario, controller, measure_force=True) -> float:
     """Simulated seconds per wall second of AdvanceTo over the scenario's duration (build excluded)."""
-    built = build(scenario, controller, fast=fast, measure_force=measure_force)
+    built = build(scenario, controller, measure_force=measure_force)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     built.plant.SetPositions(built.plant.GetMyMutableContextFromRoot(ctx),
@@ -81,7 +81,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
         from heavyarm.diagrams.experiment.report import compare
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
-            compare(scenario, Path(tmp) / "report", list(CONTROLLERS), progress=False)
+            compare(scenario, Path(tmp) / "report", list(CONTROLLERS))
             result["compare_wall_s"] = time.perf_counter() - start
     return result
 

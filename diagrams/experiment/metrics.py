@@ -2,7 +2,8 @@
 and improvement percentages between controllers."""
 from __future__ import annotations
 
-import functools
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -12,9 +13,9 @@ HF_CUTOFF = 5.0             # Hz: chattering power is the share above this frequ
 JOINTS = ("q1", "q2", "q3", "q4", "q5", "q6")
 
 
-def error_stats(err: np.ndarray) -> dict:
-    return {"rms": float(np.sqrt(np.mean(err ** 2))), "max": float(np.max(np.abs(err))),
-            "final": float(abs(err[-1]))}
+def error_stats(err: np.ndarray) -> ErrorStats:
+    """RMS, maximum and final absolute value of ``err``."""
+    return ErrorStats(float(np.sqrt(np.mean(err ** 2))), float(np.max(np.abs(err))), float(abs(err[-1])))
 
 
 def total_variation_rate(u: np.ndarray, t: np.ndarray) -> float:
@@ -36,42 +37,87 @@ def high_frequency_share(u: np.ndarray, dt: float, cutoff: float = HF_CUTOFF) ->
     return float(P[f > cutoff].sum() / total) if total > 0 else 0.0
 
 
-def compute_metrics(result) -> dict:
-    """Metrics from a RunResult's series (only from what is saved, so they can be recomputed)."""
+@dataclass
+class ErrorStats:
+    """RMS, maximum and final absolute value of an error signal [m]."""
+    rms: float
+    max: float
+    final: float
+
+
+@dataclass
+class Chattering:
+    """Total variation per second [N/s or N m/s] and share of power above ``HF_CUTOFF`` of one actuator."""
+    tv_per_s: float
+    hf_share: float
+
+
+@dataclass
+class ForceError:
+    """RMS and maximum of |F_d - F_e| [N]."""
+    rms_norm: float
+    max_norm: float
+
+
+@dataclass
+class Metrics:
+    """The metrics of one run (DESIGN.md), computed from its signals alone."""
+    success: bool
+    message: str
+    duration: float
+    tracking: dict                 # axis -> ErrorStats, over the whole run
+    tracking_after_4s: dict        # axis -> ErrorStats or None (run shorter than AFTER)
+    chattering: dict               # joint -> Chattering
+    chattering_index: float        # mean HF share over the actuators for t >= 1 s
+    force_error: ForceError | None
+    saturation_share: float        # share of samples with at least one actuator beyond its limit
+    chattering_hf_cutoff_hz: float = HF_CUTOFF
+
+    def to_dict(self) -> dict:
+        """Plain data for metrics.json."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Metrics":
+        """The inverse of ``to_dict``."""
+        d = dict(d)
+        d["tracking"] = {k: ErrorStats(**v) for k, v in d["tracking"].items()}
+        d["tracking_after_4s"] = {k: ErrorStats(**v) if v else None for k, v in d["tracking_after_4s"].items()}
+        d["chattering"] = {k: Chattering(**v) for k, v in d["chattering"].items()}
+        d["force_error"] = ForceError(**d["force_error"]) if d["force_error"] else None
+        return cls(**d)
+
+
+def compute_metrics(result) -> Metrics:
+    """Metrics from a RunResult's signals (only from what is saved, so they can be recomputed).
+
+    Args:
+        result: a ``RunResult`` with at least ``state``, ``x_r``, ``tau`` and ``tau_cmd``.
+    Returns:
+        Its ``Metrics``.
+    """
     t = result.t
-    s = result.series
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
     late = t >= AFTER
-    m = {"status": result.status, "duration": float(t[-1]) if len(t) else 0.0, "tracking": {}, "tracking_after_4s": {}}
-    for i, ax in enumerate(AXES):
-        err = s["x_r"][:, i] - s["x_e"][:, i]
-        m["tracking"][ax] = error_stats(err)
-        m["tracking_after_4s"][ax] = error_stats(err[late]) if late.any() else None
-    tau = s["tau"]
-    m["chattering"] = {
-        j: {"tv_per_s": total_variation_rate(tau[:, i], t),
-            "hf_share": high_frequency_share(tau[:, i], dt)} for i, j in enumerate(JOINTS)}
-    m["chattering_hf_cutoff_hz"] = HF_CUTOFF
+    tracking, after = {}, {}
+    for ax in AXES:
+        err = result.tracking_error(ax)
+        tracking[ax] = error_stats(err)
+        after[ax] = error_stats(err[late]) if late.any() else None
+    tau = result["tau"]
+    chattering = {j: Chattering(total_variation_rate(tau[:, i], t), high_frequency_share(tau[:, i], dt))
+                  for i, j in enumerate(JOINTS)}
     # One comparable number per run: the mean high-frequency share over the actuators after the
     # start-up transient (t >= 1 s).
-    m["chattering_index"] = float(np.mean([high_frequency_share(tau[t >= 1.0, i], dt) for i in range(6)])) \
+    index = float(np.mean([high_frequency_share(tau[t >= 1.0, i], dt) for i in range(6)])) \
         if (t >= 1.0).sum() > 4 else 0.0
-    ferr = s["F_d"] - s["F_e"]
-    m["force_error"] = {"rms_norm": float(np.sqrt(np.mean(np.sum(ferr ** 2, axis=1)))),
-                        "max_norm": float(np.max(np.linalg.norm(ferr, axis=1)))}
-    if "saturated" in s:
-        m["saturation_share"] = float(s["saturated"].any(axis=1).mean())
-    else:   # controllers whose saturation is Drake's Saturation system: compare with the limits
-        limits = _effort_limits()
-        m["saturation_share"] = float((np.abs(tau) >= limits * (1 - 1e-12)).any(axis=1).mean())
-    return m
-
-
-@functools.lru_cache(maxsize=1)
-def _effort_limits() -> np.ndarray:
-    from heavyarm.diagrams.recipe.plant import make_model_plant
-    from heavyarm.diagrams.recipe.arm import effort_limits
-    return effort_limits(make_model_plant())
+    force = None
+    if "F_e" in result:
+        ferr = result["F_d"] - result["F_e"]
+        force = ForceError(float(np.sqrt(np.mean(np.sum(ferr ** 2, axis=1)))),
+                           float(np.max(np.linalg.norm(ferr, axis=1))))
+    return Metrics(result.success, result.message, float(t[-1]) if len(t) else 0.0, tracking, after,
+                   chattering, index, force, float(result["saturated"].any(axis=1).mean()))
 
 
 def improvement(metric_ours: float, metric_theirs: float) -> float:

@@ -55,13 +55,13 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
     joints = [[plant.GetJointByName(j, m) for j in JOINT_NAMES] for m in models]
 
     first = results[controllers[0]]
-    meshcat.SetLine("/paths/reference", np.ascontiguousarray(first.series["x_r"][::10, :3].T), 3.0,
+    meshcat.SetLine("/paths/reference", np.ascontiguousarray(first["x_r"][::10, :3].T), 3.0,
                     Rgba(0, 0, 0, 1))
     for i, (name, r) in enumerate(results.items()):
-        pts = r.series["x_e"][::10, :3].T + np.array([[SPACING * i], [0.0], [0.0]])
+        pts = r["x_e"][::10, :3].T + np.array([[SPACING * i], [0.0], [0.0]])
         meshcat.SetLine(f"/paths/{name}", np.ascontiguousarray(pts), 2.0, LINE_COLORS.get(name, Rgba(0.3, 0.3, 0.3, 1)))
         if i:
-            ref = first.series["x_r"][::10, :3].T + np.array([[SPACING * i], [0.0], [0.0]])
+            ref = first["x_r"][::10, :3].T + np.array([[SPACING * i], [0.0], [0.0]])
             meshcat.SetLine(f"/paths/reference_{name}", np.ascontiguousarray(ref), 3.0, Rgba(0, 0, 0, 1))
     meshcat.SetCameraPose(np.array([SPACING * len(controllers) / 2 - 14.0, -12.0, 16.0]),
                           np.array([SPACING * (len(controllers) - 1) / 2, 11.0, 0.0]))
@@ -72,7 +72,7 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
     meshcat.StartRecording(frames_per_second=fps, set_visualizations_while_recording=False)
     for k, tf in zip(index, frames):
         for js, r in zip(joints, results.values()):
-            q = r.series["state"][min(k, len(r.series["state"]) - 1), :6]
+            q = r["state"][min(k, len(r["state"]) - 1), :6]
             for joint, qi in zip(js, q):
                 joint.set_translation(plant_ctx, qi) if hasattr(joint, "set_translation") else joint.set_angle(plant_ctx, qi)
         ctx.SetTime(float(tf))

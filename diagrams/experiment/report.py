@@ -13,9 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from heavyarm.diagrams.experiment.metrics import AFTER, AXES, HF_CUTOFF, compute_metrics, improvement
+from heavyarm.diagrams.experiment.metrics import AXES, HF_CUTOFF, Metrics, compute_metrics, improvement
+from heavyarm.diagrams.experiment.result import RunResult
 from heavyarm.diagrams.experiment.scenario import Scenario, dump_scenario
-from heavyarm.diagrams.experiment.simulation import RunResult, simulate
+from heavyarm.diagrams.experiment.simulation import simulate
 
 CLAIMS = {   # section 4, for the proposed controller (errors in m)
     "x": ("X error 1-2 cm, tracking 30 % better", 0.02, 30.0),
@@ -25,13 +26,18 @@ CLAIMS = {   # section 4, for the proposed controller (errors in m)
 
 
 def save_series(result: RunResult, path: Path) -> None:
-    np.savez_compressed(path, t=result.t, **result.series)
+    """Every logged signal of ``result``, its sample times and actuator limits, as a compressed npz
+    (plain arrays only: it loads without pickle)."""
+    np.savez_compressed(path, t=result.t, limits=result.limits, **result.signals)
 
 
 def load_series(path: Path) -> RunResult:
-    data = np.load(path)
-    series = {k: data[k] for k in data.files if k != "t"}
-    return RunResult("", path.stem.replace("series_", ""), data["t"], series, 0.0, 0.0)
+    """A RunResult (signals, limits; no metrics) from a file of ``save_series``."""
+    from heavyarm.diagrams.recipe.figure5 import SIGNALS
+    data = np.load(path, allow_pickle=False)
+    signals = {k: data[k] for k in data.files if k not in ("t", "limits")}
+    return RunResult("", Path(path).stem.replace("series_", ""), data["t"], signals,
+                     {n: SIGNALS[n][0] for n in signals}, {n: SIGNALS[n][1] for n in signals}, data["limits"])
 
 
 def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:
@@ -49,9 +55,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         plt.close(fig)
         out.append((name, caption))
 
-    from heavyarm.diagrams.recipe.figure5 import plan_of
-    plan = plan_of(scenario)
-    q_r = np.array([plan(ti)[0] for ti in t[::10]])
+    q_r = first["state_r"][::10, :6]
     fig, axs = plt.subplots(2, 3, figsize=(11, 5))
     names = ("q1 lift [m]", "q2 luff [deg]", "q3 slew [deg]", "q4 stage 1 [m]", "q5 stage 2 [m]", "q6 wrist [deg]")
     for i, ax in enumerate(axs.flat):
@@ -63,18 +67,18 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
 
     fig = plt.figure(figsize=(6, 5))
     ax = fig.add_subplot(projection="3d")
-    ax.plot(*first.series["x_r"][:, :3].T, "k--", label="reference x_r")
+    ax.plot(*first["x_r"][:, :3].T, "k--", label="reference x_r")
     for name, r in results.items():
-        ax.plot(*r.series["x_e"][:, :3].T, label=name, lw=1)
+        ax.plot(*r["x_e"][:, :3].T, label=name, lw=1)
     ax.set_xlabel("X [m]"); ax.set_ylabel("Y [m]"); ax.set_zlabel("Z [m]")
     ax.legend(fontsize=7)
     save(fig, "fig08_cartesian_path.png", "Figure 8: the tool point's path in the base frame.")
 
     for i, ax_name in enumerate(AXES):
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
-        a1.plot(t, first.series["x_r"][:, i], "k--", lw=1.5, label="reference")
+        a1.plot(t, first["x_r"][:, i], "k--", lw=1.5, label="reference")
         for name, r in results.items():
-            a1.plot(r.t, r.series["x_e"][:, i], lw=1, label=name)
+            a1.plot(r.t, r["x_e"][:, i], lw=1, label=name)
             a2.plot(r.t, 1e3 * r.tracking_error(ax_name), lw=1, label=name)
         a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel("error [mm]"); a2.set_xlabel("t [s]")
         a1.legend(fontsize=7, ncol=3)
@@ -84,7 +88,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     for name, r in results.items():
         for j, ax in enumerate(axs.flat):
-            ax.plot(r.t, r.series["tau"][:, j] / 1e3, lw=0.7, label=name)
+            ax.plot(r.t, r["tau"][:, j] / 1e3, lw=0.7, label=name)
     for j, ax in enumerate(axs.flat):
         ax.set_title(f"actuator {j + 1} [kN or kN m]", fontsize=9)
     axs[0, 0].legend(fontsize=7)
@@ -93,9 +97,9 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     labels = ("s_x [m/s]", "s_y [m/s]", "s_z [m/s]", "s_theta_x [rad/s]", "s_theta_a [rad/s]", "s_sigma [m/s]")
     for name, r in results.items():
-        if "s" in r.series:
+        if "s" in r:
             for j, ax in enumerate(axs.flat):
-                ax.plot(r.t, r.series["s"][:, j], lw=0.7, label=name)
+                ax.plot(r.t, r["s"][:, j], lw=0.7, label=name)
     for j, ax in enumerate(axs.flat):
         ax.set_title(labels[j], fontsize=9)
     axs[0, 0].legend(fontsize=7)
@@ -103,23 +107,32 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
 
     fig, ax = plt.subplots(figsize=(9, 3.5))
     for name, r in results.items():
-        ax.plot(r.t, r.series["F_d"][:, 2] - r.series["F_e"][:, 2], lw=0.7, label=name)
+        ax.plot(r.t, r["F_d"][:, 2] - r["F_e"][:, 2], lw=0.7, label=name)
     ax.set_ylabel("F_d,z - F_e,z [N]"); ax.set_xlabel("t [s]"); ax.legend(fontsize=7)
     save(fig, "fig14_force_error.png", "Vertical force error at the payload weld.")
     return out
 
 
+def _status(m: Metrics) -> str:
+    return "ok" if m.success else m.message
+
+
 def _headline(metrics: dict) -> list[list[str]]:
     rows = []
     for name, m in metrics.items():
-        tr = m["tracking"]
-        late = m["tracking_after_4s"]
-        rows.append([name, m["status"]] + [f"{1e3 * tr[a]['rms']:.3f}" for a in AXES]
-                    + [f"{1e3 * late[a]['max']:.3f}" if late[a] else "-" for a in AXES]
-                    + [f"{m['chattering_index']:.3f}",
-                       f"{sum(c['tv_per_s'] for c in m['chattering'].values()) / 1e3:.4g}",
-                       f"{m['force_error']['rms_norm']:.1f}", f"{100 * m['saturation_share']:.1f}"])
+        tr, late = m.tracking, m.tracking_after_4s
+        rows.append([name, _status(m)] + [f"{1e3 * tr[a].rms:.3f}" for a in AXES]
+                    + [f"{1e3 * late[a].max:.3f}" if late[a] else "-" for a in AXES]
+                    + [f"{m.chattering_index:.3f}",
+                       f"{sum(c.tv_per_s for c in m.chattering.values()) / 1e3:.4g}",
+                       f"{m.force_error.rms_norm:.1f}" if m.force_error else "-",
+                       f"{100 * m.saturation_share:.1f}"])
     return rows
+
+
+def results_table(results: dict) -> str:
+    """The comparison table (markdown) of {controller: RunResult}."""
+    return _md_table(HEAD, _headline({n: r.metrics for n, r in results.items()}))
 
 
 HEAD = ["controller", "status", "RMS X [mm]", "RMS Y [mm]", "RMS Z [mm]", "max X after 4 s [mm]",
@@ -139,17 +152,17 @@ def claims_table(metrics: dict) -> tuple[list[list[str]], list[str]]:
     if ours is None:
         return rows, ["The proposed controller (ipsmc) was not run, so the paper's claims are not checked."]
     for ax, (claim, bound, better) in CLAIMS.items():
-        late = ours["tracking_after_4s"][ax]
-        err = late["max"] if late else ours["tracking"][ax]["max"]
+        late = ours.tracking_after_4s[ax]
+        err = late.max if late else ours.tracking[ax].max
         imp = {}
         for other in ("sign", "power"):
-            if other in metrics and metrics[other]["tracking_after_4s"][ax] and late:
-                imp[other] = improvement(late["rms"], metrics[other]["tracking_after_4s"][ax]["rms"])
+            if other in metrics and metrics[other].tracking_after_4s[ax] and late:
+                imp[other] = improvement(late.rms, metrics[other].tracking_after_4s[ax].rms)
         imp_text = ", ".join(f"{v:+.1f} % vs {k}" for k, v in imp.items()) or "-"
         ok_err = err <= bound
         ok_imp = better is None or (imp and all(v >= better for v in imp.values()))
         verdict = "agrees" if ok_err and ok_imp else "does not agree"
-        if ours["status"] != "ok":
+        if not ours.success:
             verdict = "not reproduced (the run diverged)"
         rows.append([claim, f"{1e3 * err:.2f} mm max after 4 s", imp_text, verdict])
         words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the simulation gives a maximum error of "
@@ -168,23 +181,25 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
         for name, r in results.items():
             save_series(r, tmp / f"series_{name}.npz")
         metrics = {name: r.metrics for name, r in results.items()}
-        (tmp / "metrics.json").write_text(json.dumps(metrics, indent=1, sort_keys=True))
+        (tmp / "metrics.json").write_text(json.dumps({n: m.to_dict() for n, m in metrics.items()},
+                                                     indent=1, sort_keys=True))
         with open(tmp / "metrics.csv", "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["controller", "status", "axis", "rms_m", "max_m", "final_m", "rms_after_4s_m",
+            w.writerow(["controller", "success", "axis", "rms_m", "max_m", "final_m", "rms_after_4s_m",
                         "max_after_4s_m", "chattering_index", "force_error_rms_N", "saturation_share"])
+            nan = float("nan")
             for name, m in metrics.items():
                 for ax in AXES:
-                    late = m["tracking_after_4s"][ax] or {"rms": float("nan"), "max": float("nan")}
-                    w.writerow([name, m["status"], ax, m["tracking"][ax]["rms"], m["tracking"][ax]["max"],
-                                m["tracking"][ax]["final"], late["rms"], late["max"], m["chattering_index"],
-                                m["force_error"]["rms_norm"], m["saturation_share"]])
+                    tr, late = m.tracking[ax], m.tracking_after_4s[ax]
+                    w.writerow([name, m.success, ax, tr.rms, tr.max, tr.final, late.rms if late else nan,
+                                late.max if late else nan, m.chattering_index,
+                                m.force_error.rms_norm if m.force_error else nan, m.saturation_share])
         (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
         figs = _figures(results, scenario, tmp / "figures")
         from heavyarm.diagrams.experiment.playback import FPS, write_static_html
         playback_size = write_static_html(results, tmp / "playback.html", FPS)
         claims, words = claims_table(metrics)
-        diverged = [f"- **{n}** {m['status']}." for n, m in metrics.items() if m["status"] != "ok"]
+        diverged = [f"- **{n}** {m.message}." for n, m in metrics.items() if not m.success]
         md = [f"# heavyarm: {scenario.name}", "", scenario.description.strip(), "",
               f"Simulated {results[next(iter(results))].t[-1]:.2f} s on a discrete MultibodyPlant (time step "
               f"{scenario.time_step * 1e3:g} ms, SAP), every controller on the same plant, plan, disturbance and seed "
@@ -266,7 +281,15 @@ def _html(md: str, folder: Path) -> str:
     return f"<!doctype html><html><head><meta charset='utf-8'><title>heavyarm report</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n"
 
 
-def compare(scenario: Scenario, out: Path, controllers, progress: bool = True, duration: float | None = None):
+def compare(scenario: Scenario, out: Path, controllers, progress=None, duration: float | None = None):
+    """Runs every controller on ``scenario`` and writes the report to ``out``.
+
+    Args:
+        scenario: the scenario; controllers: names from ``recipe.figure5.CONTROLLERS``;
+        progress: None or ``progress(controller, t, T)``; duration: overrides the scenario's [s].
+    Returns:
+        {controller: RunResult}.
+    """
     results = {}
     for c in controllers:
         results[c] = simulate(scenario, c, progress=progress, duration=duration)
@@ -279,7 +302,7 @@ def summary_table(results: dict) -> str:
     head = ["controller", "status", "RMS X", "RMS Y", "RMS Z [mm]", "HF share", "RTF"]
     lines = [f"{head[0]:<16}{head[1]:<10}{head[2]:>10}{head[3]:>10}{head[4]:>12}{head[5]:>10}{head[6]:>8}"]
     for (name, r), row in zip(results.items(), rows):
-        st = "ok" if r.status == "ok" else "DIVERGED"
+        st = "ok" if r.success else "DIVERGED"
         lines.append(f"{name:<16}{st:<10}{row[2]:>10}{row[3]:>10}{row[4]:>12}{row[8]:>10}{r.realtime_factor:>8.2f}")
     return "\n".join(lines)
 
@@ -290,6 +313,6 @@ def recompute_metrics(folder: Path) -> dict:
     out = {}
     for name, m in stored.items():
         r = load_series(Path(folder) / f"series_{name}.npz")
-        r.status = m["status"]
-        out[name] = compute_metrics(r)
+        r.success, r.message = m["success"], m["message"]
+        out[name] = compute_metrics(r).to_dict()
     return out

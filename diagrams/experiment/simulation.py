@@ -1,102 +1,99 @@
-"""Simulation of one controller on one scenario, and its result object."""
+"""Simulation of one controller on one scenario: build the recipe, advance, return a RunResult."""
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import EventStatus
 
-from heavyarm.diagrams.recipe.figure5 import build
-from heavyarm.diagrams.experiment.scenario import Scenario
+from heavyarm.diagrams.experiment.result import RunResult
+from heavyarm.diagrams.recipe.figure5 import SIGNALS, build
 from heavyarm.systems.kinematics import Q_LOWER, Q_UPPER
 
-AXES = ("x", "y", "z")
-LIMIT_SLACK = 1e-3      # m or rad beyond Table 1's range that counts as leaving it
+LIMIT_SLACK = 1e-3          # m or rad beyond Table 1's range that counts as leaving it
+SATURATION_CHECK = 0.5      # s between checks of the saturation share
+PROGRESS_EVERY = 0.1        # s of simulated time between progress calls
 
 
-@dataclass
-class RunResult:
-    """One run: named time series (rows = samples), metrics, timing and status."""
-    scenario: str
-    controller: str
-    t: np.ndarray
-    series: dict
-    wall_time: float
-    realtime_factor: float
-    status: str = "ok"          # "ok" or "diverged: <reason>"
-    metrics: dict = field(default_factory=dict)
+class _Monitor:
+    """The Simulator's monitor (called after every step): stops a run that diverges and reports
+    progress.  Checks the plant state every step (NaN, a joint out of its range) and, every
+    ``SATURATION_CHECK`` s, whether the actuators were saturated more than half the time since 1 s."""
 
-    def tracking_error(self, axis: str) -> np.ndarray:
-        """x_r - x_e of the tool point on axis "x", "y" or "z" [m]."""
-        i = AXES.index(axis)
-        return self.series["x_r"][:, i] - self.series["x_e"][:, i]
+    def __init__(self, station, plant_context, controller, T, dt, progress):
+        self.plant, self.ctx = station.plant, plant_context
+        self.log = station.loggers["tau_cmd"]
+        self.limits, self.controller, self.T, self.progress = station.limits, controller, T, progress
+        self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
+        self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
+        self.root = None
 
-    @property
-    def diverged(self) -> bool:
-        return self.status != "ok"
+    def __call__(self, root_context):
+        t = root_context.get_time()
+        x = self.plant.GetPositionsAndVelocities(self.ctx)
+        if not np.isfinite(x).all():
+            return self._stop(t, "NaN in the state")
+        q = x[:6]
+        bad = np.flatnonzero((q < self.lo) | (q > self.hi))
+        if bad.size:
+            return self._stop(t, f"joint {bad[0] + 1} left its range")
+        if t >= self.next_sat:
+            self.next_sat += SATURATION_CHECK
+            if t >= 1.0:
+                data = self.log.FindLog(root_context).data()
+                if (np.abs(data.T) > self.limits).any(axis=1).mean() > 0.5:
+                    return self._stop(t, "actuators saturated more than half of the time")
+        if self.progress is not None and t >= self.next_progress:
+            self.next_progress += PROGRESS_EVERY
+            self.progress(self.controller, t, self.T)
+        return EventStatus.Succeeded()
 
-
-def _check(state, sat, t) -> str | None:
-    if not np.all(np.isfinite(state)):
-        return "NaN in the state"
-    q = state[:, :6]
-    lo, hi = q.min(axis=0), q.max(axis=0)
-    bad = np.flatnonzero((lo < Q_LOWER - LIMIT_SLACK) | (hi > Q_UPPER + LIMIT_SLACK))
-    if bad.size:
-        return f"joint {bad[0] + 1} left its range"
-    if sat is not None and t >= 1.0 and sat.any(axis=1).mean() > 0.5:
-        return "actuators saturated more than half of the time"
-    return None
-
-
-def _saturation_log(built, ctx):
-    log = built.loggers
-    if "saturated" in log:
-        return log["saturated"].FindLog(ctx).data().T
-    if "tau_cmd" in log:
-        return (np.abs(log["tau_cmd"].FindLog(ctx).data().T) > built.limits).astype(float)
-    return None
+    def _stop(self, t, why):
+        self.reason = f"diverged: {why} at t = {t:.3f} s"
+        return EventStatus.ReachedTermination(None, self.reason)
 
 
-def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = False,
-             chunk: float = 0.5, duration: float | None = None, fast: bool = True) -> RunResult:
-    """Runs ``controller`` on ``scenario`` (its full duration unless ``duration`` is given).
+def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float | None = None,
+             meshcat=None) -> RunResult:
+    """Runs ``controller`` on ``scenario``.
 
-    ``fast`` picks the fast diagram (default) or the per-block reference one; they agree to rounding.
+    Args:
+        scenario: a ``Scenario`` (``load_scenario``).
+        controller: one of ``recipe.figure5.CONTROLLERS``.
+        progress: None, or a callable ``progress(controller, t, T)`` called every 0.1 s of simulated time.
+        duration: simulate this long instead of ``scenario.duration`` [s] (the scenario is replaced by
+            one with that duration, so the result says what ran).
+        meshcat: a Meshcat instance to visualise in, or None.
+    Returns:
+        A ``RunResult`` with every signal of ``SIGNALS``, ``success``/``message`` and its metrics.
     """
     from heavyarm.diagrams.experiment.metrics import compute_metrics
-    T = scenario.duration if duration is None else duration
-    if T > scenario.duration:
-        scenario = dataclasses.replace(scenario, duration=T)
-    built = build(scenario, controller, fast=fast)
-    sim = Simulator(built.diagram)
+    if duration is not None and duration != scenario.duration:
+        scenario = dataclasses.replace(scenario, duration=float(duration))
+    T = scenario.duration
+    station = build(scenario, controller, meshcat=meshcat)
+    sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
-    plant_ctx = built.plant.GetMyMutableContextFromRoot(ctx)
-    built.plant.SetPositions(plant_ctx, np.asarray(scenario.trajectory.q_init, float))
+    plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)
+    station.plant.SetPositions(plant_ctx, np.asarray(scenario.trajectory.q_init, float))
+    monitor = _Monitor(station, plant_ctx, controller, T, scenario.time_step, progress)
+    sim.set_monitor(monitor)
     sim.Initialize()
-    status = "ok"
     start = time.perf_counter()
-    t = 0.0
-    while t < T - 1e-12:
-        t = min(t + chunk, T)
-        sim.AdvanceTo(t)
-        log = built.loggers
-        reason = _check(log["state"].FindLog(ctx).data().T[-int(chunk / scenario.time_step) - 1:],
-                        _saturation_log(built, ctx), t)
-        if progress:
-            bar = int(30 * t / T)
-            print(f"\r  {controller:<16}[{'#' * bar}{'.' * (30 - bar)}] {t:5.1f}/{T:.1f} s", end="", file=sys.stderr)
-        if reason:
-            status = f"diverged: {reason} at t = {t:.1f} s"
-            break
+    sim.AdvanceTo(T)
     wall = time.perf_counter() - start
-    if progress:
-        print(file=sys.stderr)
-    series = built.series({name: lg.FindLog(ctx).data().T.copy() for name, lg in built.loggers.items()})
-    times = built.loggers["state"].FindLog(ctx).sample_times().copy()
-    result = RunResult(scenario.name, controller, times, series, wall, t / wall if wall > 0 else float("inf"), status)
+    t_end = ctx.get_time()
+    if progress is not None:
+        progress(controller, t_end, T)
+    logs = {name: lg.FindLog(ctx) for name, lg in station.loggers.items()}
+    signals = {name: log.data().T.copy() for name, log in logs.items()}
+    times = logs["state"].sample_times().copy()
+    result = RunResult(
+        scenario.name, controller, times, signals,
+        columns={n: SIGNALS[n][0] for n in signals}, units={n: SIGNALS[n][1] for n in signals},
+        limits=station.limits, success=monitor.reason is None, message=monitor.reason or "finished",
+        wall_time=wall, realtime_factor=t_end / wall if wall > 0 else float("inf"))
     result.metrics = compute_metrics(result)
     return result

@@ -48,10 +48,12 @@ def add_arm(plant: MultibodyPlant, payload_mass: float | None = None):
     return model
 
 
-def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP):
+def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP,
+               payload_mass: float | None = None):
     """Adds the arm and its payload to ``builder`` (a new one when None).
 
-    ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.
+    ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.  ``payload_mass`` [kg]
+    is the simulated payload (None: the URDF's 407.7 kg, 4000 N).
     Returns (builder, plant, scene_graph); the plant is finalized.
     """
     builder = builder or DiagramBuilder()
@@ -59,7 +61,7 @@ def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT
     if time_step > 0:
         config.discrete_contact_approximation = "sap"
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    add_arm(plant)
+    add_arm(plant, payload_mass)
     plant.Finalize()
     return builder, plant, scene_graph
 

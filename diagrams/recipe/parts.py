@@ -1,0 +1,200 @@
+"""The blocks of figure 5, one ``add_*(builder, config, ...)`` part each, realised once.
+
+Each part adds its block to a ``DiagramBuilder`` in the fastest form that keeps it a named block (a
+Drake C++ primitive where Drake has one, a Python LeafSystem of ``heavyarm.systems`` where the
+mathematics needs it) and returns its output ports by name.  The mathematics is in
+``heavyarm.systems``; a part only wires it.  ``heavyarm.diagrams.recipe.figure5.build`` calls them in
+the order of the figure.
+"""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+from pydrake.systems.controllers import InverseDynamicsController
+from pydrake.systems.primitives import (Adder, Demultiplexer, LinearSystem, LogVectorOutput, MatrixGain,
+                                        Multiplexer, Saturation, SymbolicVectorSystem, TrajectorySource)
+from pydrake.trajectories import PiecewisePolynomial
+
+from heavyarm.diagrams.recipe.plant import make_plant
+from heavyarm.systems import trajectory
+from heavyarm.systems.disturbances import DisturbanceSource, JointFriction, symbolic_disturbance
+from heavyarm.systems.force import expected_payload_force, force_law_matrix, selection_matrices
+from heavyarm.systems.impedance import impedance_state_space
+from heavyarm.systems.sensors import ForceSensor
+
+G = 9.81
+PLAN_LAYOUT = (("state_r", 12), ("a_r", 6), ("x_r", 6), ("xdot_r", 6), ("xddot_r", 6), ("F_d", 3))
+
+
+def _named(builder, system, name):
+    system.set_name(name)
+    return builder.AddSystem(system)
+
+
+def add_plant(builder, time_step: float, payload_mass: float | None = None):
+    """The arm of Table 1 with its payload (``payload_mass`` [kg]; None: the URDF's 407.7 kg).
+
+    Returns (plant, scene_graph); the plant is finalized.
+    """
+    _, plant, scene_graph = make_plant(builder, time_step=time_step, payload_mass=payload_mass)
+    return plant, scene_graph
+
+
+def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float = G):
+    """Knot times and the rows [q_r, v_r, a_r, x_r, xdot_r, xddot_r, F_d] (39) at every control instant.
+
+    ``plan(t) -> (q, qd, qdd)``; x_r and its rates are the plan's image in the task coordinates
+    (``systems.trajectory.task_reference``); F_d = F_I = m (xddot_r + g z) (eqs. 12, 25).
+    """
+    n = int(round(duration / dt)) + 2
+    times = np.arange(n) * dt
+    rows = np.empty((39, n))
+    for k, t in enumerate(times):
+        q, qd, qdd = plan(t)
+        x, xd, xdd = trajectory.task_reference(q, qd, qdd)
+        rows[:, k] = np.concatenate([q, qd, qdd, x, xd, xdd, expected_payload_force(xdd, payload_mass, g)])
+    return times, rows
+
+
+def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
+    """The trajectory source and the force reference of figure 5.
+
+    The plan is sampled once at the controller's instants and replayed by a C++ TrajectorySource
+    (first-order hold through the samples, so exact at every update).  ``payload_mass`` [kg] is what
+    the controllers believe the payload weighs (F_d = F_I of eqs. 12 and 25).
+    Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
+    and ``rows`` (the samples, 39 x n).
+    """
+    times, rows = sample_plan(plan, duration, dt, payload_mass)
+    src = _named(builder, TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, rows)), "plan")
+    split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), "plan_signals")
+    builder.Connect(src.get_output_port(), split.get_input_port())
+    ports = {name: split.get_output_port(i) for i, (name, _) in enumerate(PLAN_LAYOUT)}
+    return SimpleNamespace(rows=rows, **ports)
+
+
+def add_force_sensor(builder, plant, tau_filter: float, dt: float):
+    """F_e (3, N, world frame): the payload weld's reaction (``systems.sensors.ForceSensor``)."""
+    sensor = _named(builder, ForceSensor(plant, tau_filter=tau_filter, period=dt), "force_sensor")
+    builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("state"))
+    return sensor.get_output_port()
+
+
+def add_impedance(builder, config, dt: float, plan, F_e):
+    """Eqs. (12)-(13): the impedance filter as a discrete C++ LinearSystem (exact zero-order hold).
+
+    Inputs from the plan (x_r, xdot_r, xddot_r, F_I = F_d) and the sensor (F_e).
+    Returns ports x_d, xdot_d, xddot_d (6) and offset (3, m: x_d - x_r).
+    """
+    u = _named(builder, Multiplexer([6, 6, 6, 3, 3]), "impedance_inputs")
+    for i, port in enumerate((plan.x_r, plan.xdot_r, plan.xddot_r, plan.F_d, F_e)):
+        builder.Connect(port, u.get_input_port(i))
+    A, B, C, D = impedance_state_space(config.M_d, config.B_d, config.K_d, dt)
+    imp = _named(builder, LinearSystem(A, B, C, D, dt), "impedance")
+    builder.Connect(u.get_output_port(), imp.get_input_port())
+    out = _named(builder, Demultiplexer([6, 6, 6, 3]), "impedance_outputs")
+    builder.Connect(imp.get_output_port(), out.get_input_port())
+    return SimpleNamespace(**{name: out.get_output_port(i)
+                              for i, name in enumerate(("x_d", "xdot_d", "xddot_d", "offset"))})
+
+
+def add_force_loop(builder, K_fp: float, F_d, F_e):
+    """Eq. (25), F_f = F_d + K_fp (F_d - F_e), as a C++ MatrixGain.  Returns the F_f port (3, N)."""
+    u = _named(builder, Multiplexer([3, 3]), "force_loop_inputs")
+    builder.Connect(F_d, u.get_input_port(0))
+    builder.Connect(F_e, u.get_input_port(1))
+    gain = _named(builder, MatrixGain(force_law_matrix(K_fp)), "force_loop")
+    builder.Connect(u.get_output_port(), gain.get_input_port())
+    return gain.get_output_port()
+
+
+def add_position_loop(builder, controller, x_d, state, F_f=None):
+    """Eqs. (14)-(24): the sliding-mode position loop ``controller`` (a SlidingModeController).
+
+    Its periodic update also maps F_f through the Jacobian it has just computed (tau_f = J_v^T F_f,
+    eq. 26), and its held outputs are one state port that Drake reads without a Python call.
+    Returns ports tau_p (6), s (6) and, with F_f, tau_f (6).
+    """
+    smc = _named(builder, controller, "position_loop")
+    for name in ("x_d", "xdot_d", "xddot_d"):
+        builder.Connect(getattr(x_d, name), smc.GetInputPort(name))
+    builder.Connect(state, smc.GetInputPort("state"))
+    if F_f is not None:
+        builder.Connect(F_f, smc.GetInputPort("F_f"))
+    held = _named(builder, Demultiplexer(6 * len(smc.held_names), 6), "position_loop_outputs")
+    builder.Connect(smc.GetOutputPort("held"), held.get_input_port())
+    return SimpleNamespace(**{name: held.get_output_port(i) for i, name in enumerate(smc.held_names)})
+
+
+def add_mixer(builder, selection, mixing: str, tau_p, tau_f):
+    """Eq. (26) on joint forces: tau = S_p tau_p + S_f tau_f (``systems.force.selection_matrices``),
+    as two C++ MatrixGains and an Adder.  Returns the unsaturated command port (6)."""
+    S_p, S_f = selection_matrices(selection, mixing)
+    mix = _named(builder, Adder(2, 6), "mixer")
+    for i, (S, port) in enumerate(((S_p, tau_p), (S_f, tau_f))):
+        gain = _named(builder, MatrixGain(S), f"mixer_{('position', 'force')[i]}")
+        builder.Connect(port, gain.get_input_port())
+        builder.Connect(gain.get_output_port(), mix.get_input_port(i))
+    return mix.get_output_port()
+
+
+def add_computed_torque(builder, model_plant, omega_n: float, state, plan):
+    """The joint-space computed-torque baseline: Drake's InverseDynamicsController (C++) on the plan,
+    with critically damped gains at ``omega_n`` [rad/s].  Returns the command port (6)."""
+    idc = _named(builder, InverseDynamicsController(model_plant, np.full(6, omega_n ** 2), np.zeros(6),
+                                                    np.full(6, 2 * omega_n), True), "computed_torque")
+    builder.Connect(state, idc.get_input_port_estimated_state())
+    builder.Connect(plan.state_r, idc.get_input_port_desired_state())
+    builder.Connect(plan.a_r, idc.get_input_port_desired_acceleration())
+    return idc.get_output_port_control()
+
+
+def add_saturation(builder, limits, tau_cmd):
+    """The actuators' effort limits [N, N m] as a C++ Saturation.  Returns the applied tau port."""
+    sat = _named(builder, Saturation(-limits, limits), "saturation")
+    builder.Connect(tau_cmd, sat.get_input_port())
+    return sat.get_output_port()
+
+
+def add_disturbance(builder, disturbance, friction, seed: int, duration: float, dt: float, plant,
+                    continuous_states: bool = False):
+    """Section 4's f_dis and the joint friction, into the plant's applied generalized force.
+
+    One C++ SymbolicVectorSystem of ``systems.disturbances.symbolic_disturbance`` when every term is
+    a function of (t, qdot); the Python sources of ``systems.disturbances`` when a term needs more
+    (seeded noise, the Cartesian periodic term).  Drake's stateless SymbolicVectorSystem fails when a
+    diagram with continuous states (the PID of InverseDynamicsController) asks it for derivatives, so
+    there (``continuous_states``) it carries one dummy state with zero derivative.
+    """
+    state = plant.get_state_output_port()
+    applied = plant.get_applied_generalized_force_input_port()
+    expr = symbolic_disturbance(disturbance, friction, continuous_states)
+    if expr is not None:
+        dist = _named(builder, SymbolicVectorSystem(**expr), "disturbance_and_friction")
+        builder.Connect(state, dist.get_input_port())
+        builder.Connect(dist.get_output_port(), applied)
+        return
+    dist = _named(builder, DisturbanceSource(disturbance, seed, duration, dt), "disturbance")
+    fric = _named(builder, JointFriction(friction.f_v, friction.f_s, friction.v_s), "friction")
+    add = _named(builder, Adder(2, 6), "applied_forces")
+    for i, system in enumerate((dist, fric)):
+        builder.Connect(state, system.get_input_port())
+        builder.Connect(system.get_output_port(), add.get_input_port(i))
+    builder.Connect(add.get_output_port(), applied)
+
+
+def add_visualizer(builder, scene_graph, meshcat, rate: float = 30.0):
+    """A MeshcatVisualizer of the scene at ``rate`` [Hz]."""
+    from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1 / rate))
+
+
+def add_loggers(builder, signals: dict, dt: float) -> dict:
+    """A C++ VectorLogSink every ``dt`` on each named port.  Returns {name: logger}."""
+    loggers = {}
+    for name, port in signals.items():
+        loggers[name] = LogVectorOutput(port, builder, dt)
+        loggers[name].set_name(f"log_{name}")
+    return loggers

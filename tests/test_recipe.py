@@ -1,0 +1,121 @@
+"""The figure-5 recipe: each part against the mathematics it realises (a second method), and the recipe
+as a whole (the same named signals for every controller, every block named, payload reaching the plant)."""
+import dataclasses
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from conftest import random_joint_vectors
+from heavyarm.diagrams import load_scenario
+from heavyarm.diagrams.recipe import parts
+from heavyarm.diagrams.recipe.figure5 import CONTROLLERS, SIGNALS, build, plan_of
+from heavyarm.systems import trajectory
+from heavyarm.systems.disturbances import DisturbanceParams, disturbance, joint_friction
+from heavyarm.systems.force import expected_payload_force, force_law, selection_mix
+from heavyarm.systems.impedance import impedance_step_response
+
+PAPER = load_scenario("paper")
+
+
+def _const(builder, value):
+    return builder.AddSystem(ConstantVectorSource(np.asarray(value, float))).get_output_port()
+
+
+def test_impedance_part_follows_the_analytic_step_response():
+    """A constant force error E_f = F_I - F_e gives the analytic overdamped offset of eq. 13."""
+    dt, M, B, K = 1e-3, 1000.0, 1e5, 4e5
+    b = DiagramBuilder()
+    plan = SimpleNamespace(x_r=_const(b, np.zeros(6)), xdot_r=_const(b, np.zeros(6)),
+                           xddot_r=_const(b, np.zeros(6)), F_d=_const(b, [300.0, -200.0, 4000.0]))
+    F_e = _const(b, [0.0, 0.0, 3500.0])
+    imp = parts.add_impedance(b, SimpleNamespace(M_d=M, B_d=B, K_d=K), dt, plan, F_e)
+    log = LogVectorOutput(imp.offset, b, dt)
+    sim = Simulator(b.Build())
+    sim.AdvanceTo(1.0)
+    data = log.FindLog(sim.get_context())
+    t, e = data.sample_times(), data.data()
+    for i, E_f in enumerate((300.0, -200.0, 500.0)):
+        want = impedance_step_response(t, E_f, M, B, K)
+        assert np.abs(e[i] - want).max() < 1e-6 * abs(E_f / K)
+
+
+def test_force_loop_and_mixer_parts_equal_eqs_25_and_26():
+    rng = np.random.default_rng(3)
+    F_d, F_e = rng.normal(size=(2, 3)) * 1e3
+    tau_p, tau_f = rng.normal(size=(2, 6)) * 1e3
+    S = [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
+    for mode in ("additive", "literal"):
+        b = DiagramBuilder()
+        F_f = parts.add_force_loop(b, 0.5, _const(b, F_d), _const(b, F_e))
+        tau = parts.add_mixer(b, S, mode, _const(b, tau_p), _const(b, tau_f))
+        b.ExportOutput(F_f, "F_f")
+        b.ExportOutput(tau, "tau")
+        d = b.Build()
+        ctx = d.CreateDefaultContext()
+        assert np.allclose(d.GetOutputPort("F_f").Eval(ctx), force_law(F_d, F_e, 0.5), rtol=1e-14)
+        assert np.allclose(d.GetOutputPort("tau").Eval(ctx), selection_mix(tau_p, tau_f, S, mode), rtol=1e-14)
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_disturbance_part_equals_the_numpy_disturbance_and_friction(enabled):
+    p = DisturbanceParams(enabled=enabled)
+    fr = PAPER.friction
+    b = DiagramBuilder()
+    plant, _ = parts.add_plant(b, 1e-3)
+    parts.add_disturbance(b, p, fr, 0, 1.0, 1e-3, plant)
+    d = b.Build()
+    port = plant.get_applied_generalized_force_input_port()
+    rng = np.random.default_rng(4)
+    for q in random_joint_vectors(20, seed=5):
+        t = rng.uniform(0, 10)
+        v = rng.normal(size=6) * 0.1
+        v[rng.integers(6)] = 0.0                      # sign(0) = 0 on a joint at rest
+        ctx = d.CreateDefaultContext()
+        ctx.SetTime(t)
+        plant.SetPositionsAndVelocities(plant.GetMyMutableContextFromRoot(ctx), np.concatenate([q, v]))
+        got = port.Eval(plant.GetMyContextFromRoot(ctx))
+        want = -(disturbance(t, q, v, p) + joint_friction(v, fr.f_v, fr.f_s, fr.v_s))
+        assert np.allclose(got, want, rtol=1e-12, atol=1e-12)
+
+
+def test_plan_part_replays_the_plan_and_its_task_image():
+    s = dataclasses.replace(PAPER, duration=0.5)
+    b = DiagramBuilder()
+    plan = parts.add_plan(b, plan_of(s), s.duration, 1e-3, payload_mass=400.0)
+    for name in ("state_r", "a_r", "x_r", "xddot_r", "F_d"):
+        b.ExportOutput(getattr(plan, name), name)
+    d = b.Build()
+    ctx = d.CreateDefaultContext()
+    f = plan_of(s)
+    for t in (0.0, 0.137, 0.25, 0.5):
+        ctx.SetTime(t)
+        q, qd, qdd = f(t)
+        x, xd, xdd = trajectory.task_reference(q, qd, qdd)
+        assert np.allclose(d.GetOutputPort("state_r").Eval(ctx), np.concatenate([q, qd]), atol=1e-12)
+        assert np.allclose(d.GetOutputPort("a_r").Eval(ctx), qdd, atol=1e-9)
+        assert np.allclose(d.GetOutputPort("x_r").Eval(ctx), x, atol=1e-12)
+        assert np.allclose(d.GetOutputPort("xddot_r").Eval(ctx), xdd, atol=1e-9)
+        assert np.allclose(d.GetOutputPort("F_d").Eval(ctx), expected_payload_force(xdd, 400.0), atol=1e-6)
+
+
+@pytest.mark.parametrize("controller", CONTROLLERS)
+def test_every_controller_logs_the_same_named_signals(controller):
+    st = build(dataclasses.replace(PAPER, duration=0.1), controller)
+    common = {"state", "state_r", "x_r", "F_d", "F_e", "tau_cmd", "tau"}
+    assert common <= set(st.loggers) <= set(SIGNALS)
+    if controller != "computed_torque":
+        assert {"x_d", "s"} <= set(st.loggers)
+    names = {st.diagram.GetSystems()[i].get_name() for i in range(len(st.diagram.GetSystems()))}
+    assert {"plan", "force_sensor", "saturation"} <= names
+    if controller in ("ipsmc", "power", "sign"):
+        assert {"impedance", "force_loop", "position_loop", "mixer"} <= names
+
+
+def test_payload_weight_reaches_the_plant():
+    for weight in (4000.0, 8000.0):
+        st = build(dataclasses.replace(PAPER, payload_weight=weight, duration=0.1), "ipsmc")
+        assert st.plant.GetBodyByName("payload").default_mass() == pytest.approx(weight / 9.81, rel=1e-12)
