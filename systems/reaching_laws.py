@@ -65,7 +65,6 @@ class ReachingLawParams:
     k2: float = 5.0
     beta2: float = 2.0
     power_alpha: float = 0.5   # exponent of the common power law (the paper's alpha2)
-    linear_gain: float = 10.0  # 1/s, the "linear" law of the baseline
     literal_k2: bool = False   # ERRATA S1: True keeps the printed k2 |s|^beta2 without sign(s)
     nfal_variant: str = "printed"   # or "continuous" (ERRATA S2)
 
@@ -75,9 +74,9 @@ def linear(s, k: float):
     return k * np.asarray(s, dtype=float)
 
 
-def make_reaching_law(name: str, p: ReachingLawParams):
-    """The law ``name`` ("ipsmc" | "power" | "sign" | "linear") with p bound, as a function of the
-    task-axis vector s.  The returned functions evaluate the same formulas as ``ipsmc``, ``power``
+def make_reaching_law(name: str, p: ReachingLawParams, linear_gain: float = 10.0):
+    """The law ``name`` ("ipsmc" | "power" | "sign" | "linear") with p bound (``linear_gain`` [1/s]
+    for "linear", the baselines' law), as a function of the task-axis vector s.  The returned functions evaluate the same formulas as ``ipsmc``, ``power``
     and ``sign`` element by element with scalar arithmetic (cheaper than numpy for six axes; the
     tests hold them equal to the vectorised forms)."""
     if name == "ipsmc":
@@ -103,7 +102,7 @@ def make_reaching_law(name: str, p: ReachingLawParams):
         eps = p.eps
         return lambda s: np.array([eps * ((x > 0) - (x < 0)) for x in s.tolist()])
     if name == "linear":
-        return lambda s: linear(s, p.linear_gain)
+        return lambda s: linear(s, linear_gain)
     raise ValueError(f"reaching law must be one of {LAWS}, got {name!r}")
 
 

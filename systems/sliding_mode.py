@@ -77,13 +77,13 @@ class SlidingModeController(LeafSystem):
 
     def __init__(self, model: ArmModel, law: str = "ipsmc", params: ReachingLawParams | None = None,
                  Lambda=1e-4, period: float = 1e-3, scale: str = "force", frame: str = "tool",
-                 output_F_p: bool = True, force_input: bool = False):
+                 output_F_p: bool = True, force_input: bool = False, linear_gain: float = 10.0):
         super().__init__()
         if scale not in SCALES:
             raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
         self.law = law
         self._model = model
-        self._rho = make_reaching_law(law, params or ReachingLawParams())
+        self._rho = make_reaching_law(law, params or ReachingLawParams(), linear_gain)
         self._Lambda = np.broadcast_to(np.asarray(Lambda, dtype=float), (6,)).copy()
         self._scale, self._frame = scale, frame
         self._x_d = self.DeclareVectorInputPort("x_d", 6)

@@ -91,6 +91,25 @@ def _bench(args) -> int:
     return 0
 
 
+def _diagram(args) -> int:
+    from heavyarm.diagrams.experiment.diagram import diagram_graphviz, render
+    from heavyarm.diagrams.experiment.scenario import load_scenario
+    scenario = load_scenario(args.scenario)
+    text = diagram_graphviz(scenario, args.controller)
+    base = Path(args.out or f"{scenario.name}_{args.controller}")
+    written = []
+    for suffix, data in ((".dot", text.encode()), (".svg", render(text, "svg"))):
+        if data is None:
+            continue
+        path = base.with_name(base.name + suffix)
+        tmp = path.with_name(f".{path.name}.tmp")
+        tmp.write_bytes(data)
+        tmp.replace(path)
+        written.append(str(path))
+    print("wrote " + " and ".join(written) + ("" if len(written) > 1 else " (install graphviz for the SVG)"))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     p = argparse.ArgumentParser(prog="heavyarm", description="Hybrid IPSMC control of a heavy long manipulator (Drake)")
@@ -118,6 +137,11 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--duration", type=float)
     pl.add_argument("--serve-seconds", type=float, help="stop serving after this long (default: until Ctrl-C)")
     pl.set_defaults(func=_play)
+    d = sub.add_parser("diagram", help="write the diagram of SCENARIO as Graphviz (.dot) and SVG")
+    d.add_argument("scenario")
+    d.add_argument("--controller", default="ipsmc", choices=CONTROLLERS)
+    d.add_argument("--out", help="file name without suffix (default <scenario>_<controller>)")
+    d.set_defaults(func=_diagram)
     b = sub.add_parser("bench", help="real-time factors against the all-C++ anchor; writes reports/benchmark.*")
     b.add_argument("--repeat", type=int, default=3)
     b.add_argument("--out", default="reports")

@@ -110,6 +110,14 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         ax.plot(r.t, r["F_d"][:, 2] - r["F_e"][:, 2], lw=0.7, label=name)
     ax.set_ylabel("F_d,z - F_e,z [N]"); ax.set_xlabel("t [s]"); ax.legend(fontsize=7)
     save(fig, "fig14_force_error.png", "Vertical force error at the payload weld.")
+
+    if "ipsmc" in results:
+        from heavyarm.diagrams.experiment.diagram import diagram_graphviz, render
+        png = render(diagram_graphviz(scenario, "ipsmc"), "png")
+        if png is not None:
+            (fig_dir / "diagram_ipsmc.png").write_bytes(png)
+            out.append(("diagram_ipsmc.png", "The ipsmc diagram as built (Drake's GetGraphvizString, one level "
+                        "deep): the blocks of the paper's figure 5 with their named ports."))
     return out
 
 
@@ -265,7 +273,7 @@ def _html(md: str, folder: Path) -> str:
             continue
         flush_table()
         if line.startswith("!["):
-            src = line[line.index("(") + 1:line.rindex(")")]
+            src = line[line.rindex("](") + 2:line.rindex(")")]
             data = base64.b64encode((folder / src).read_bytes()).decode()
             body.append(f'<p><img src="data:image/png;base64,{data}" alt="{html.escape(src)}" style="max-width:100%"></p>')
         elif line.startswith("#"):

@@ -80,8 +80,7 @@ def position_law(s, controller: str):
         return SlidingModeController(model, controller, s.sliding_mode.laws, s.sliding_mode.Lambda, dt,
                                      s.sliding_mode.reaching_scale, output_F_p=False, force_input=True)
     w = s.baselines.omega_n
-    return SlidingModeController(model, "linear", type(s.sliding_mode.laws)(linear_gain=w), w, dt, "inertia",
-                                 output_F_p=False)
+    return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w)
 
 
 def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True) -> Station:

@@ -45,7 +45,6 @@ sliding_mode:
     k2: 5.0
     beta2: 2.0
     power_alpha: 0.5
-    linear_gain: 10.0
     literal_k2: false
     nfal_variant: printed
 force:

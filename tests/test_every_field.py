@@ -1,0 +1,109 @@
+"""Every scenario field reaches the run: changing it changes the built diagram's result.
+
+This is the test that catches a dead field (like the payload weight that once never reached the
+plant).  For each leaf field of the `paper` scenario it applies one valid change and asks whether any
+controller's logged signals over a short run differ.  Fields that are only labels are listed apart.
+"""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from heavyarm.diagrams import CONTROLLERS, load_scenario, simulate
+
+LABELS = {"name", "description"}          # metadata: they name a run, they do not change it
+T = 0.06                                  # s: long enough for every term to act
+
+
+def _leaves(obj, prefix=""):
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            yield from _leaves(v, prefix + f.name + ".")
+        else:
+            yield prefix + f.name, v
+
+
+def _base():
+    """`paper` with every optional term switched on, so that each field has something to act on:
+    seeded noise (for seed), a sensor filter, the telescopes off their lower limits."""
+    s = load_scenario("paper")
+    q0 = list(s.trajectory.q_init)
+    q0[0], q0[3], q0[4] = 0.2, 1.0, 10.5
+    return dataclasses.replace(
+        s, duration=T,
+        disturbance=dataclasses.replace(s.disturbance, noise_std=1.0),
+        force=dataclasses.replace(s.force, sensor_filter=0.005),
+        trajectory=dataclasses.replace(s.trajectory, q_init=q0, plan_duration=2.0))
+
+
+CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be invalid or inert
+    "duration": lambda v: T / 2,
+    "time_step": lambda v: 5e-4,
+    "trajectory.kind": lambda v: "cubic",
+    "trajectory.q_init": lambda v: [v[0] + 0.1] + list(v[1:]),
+    "trajectory.q_end": lambda v: list(v[:3]) + [v[3] - 1.0] + list(v[4:]),
+    "disturbance.periodic_where": lambda v: "cartesian",
+    "disturbance.enabled": lambda v: not v,
+    "sliding_mode.reaching_scale": lambda v: "inertia",
+    "sliding_mode.laws.nfal_variant": lambda v: "continuous",
+    "sliding_mode.laws.literal_k2": lambda v: not v,
+    "sliding_mode.laws.mu": lambda v: 0.9,            # s sits below 0.9 m/s: the inner branch acts
+    "sliding_mode.laws.alpha1": lambda v: 0.6,
+    "sliding_mode.laws.phi": lambda v: 0.4,
+    "force.selection": lambda v: [1.0] * 6,
+    "force.mixing": lambda v: "literal",
+    "seed": lambda v: v + 1,
+}
+
+
+def _changed(key, value):
+    if key in CHANGES:
+        return CHANGES[key](value)
+    if isinstance(value, bool):
+        return not value
+    if isinstance(value, (int, float)):
+        return value * 1.3 if value else 0.5
+    raise AssertionError(f"no change defined for {key} = {value!r}: add one to CHANGES")
+
+
+def _set(obj, key, value):
+    head, _, rest = key.partition(".")
+    if not rest:
+        return dataclasses.replace(obj, **{head: value})
+    return dataclasses.replace(obj, **{head: _set(getattr(obj, head), rest, value)})
+
+
+def _differs(a, b):
+    if len(a.t) != len(b.t) or set(a.signals) != set(b.signals):
+        return True
+    return any(not np.array_equal(a.signals[k], b.signals[k]) for k in a.signals)
+
+
+BASE = _base()
+KEYS = [k for k, _ in _leaves(BASE) if k not in LABELS]
+_CACHE = {}
+
+
+def _baseline(controller):
+    if controller not in _CACHE:
+        _CACHE[controller] = simulate(BASE, controller)
+    return _CACHE[controller]
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_changing_the_field_changes_the_run(key):
+    value = dict(_leaves(BASE))[key]
+    changed = _set(BASE, key, _changed(key, value))
+    assert changed != BASE
+    for controller in CONTROLLERS:
+        if _differs(_baseline(controller), simulate(changed, controller)):
+            return
+    pytest.fail(f"{key}: {value!r} -> {_changed(key, value)!r} changed no controller's run: a dead field")
+
+
+def test_labels_do_not_change_the_run():
+    a = _baseline("ipsmc")
+    b = simulate(dataclasses.replace(BASE, name="other", description="x"), "ipsmc")
+    assert not _differs(a, b) and math.isfinite(a.metrics.tracking["x"].rms)
