@@ -41,7 +41,7 @@ def _list(item: str) -> str:
 
 _CITATION_PATTERNS = (
     # ERRATA S4, ERRATA J1-J4, ERRATA K, I, J, ERRATA section S, ERRATA.md I3
-    re.compile(rf"\bERRATA(?:\.md)?(?:\s+sections?)?\s+({_list(_ID)})(?![\w.-])"),
+    re.compile(rf"\bERRATA(?:\.md)?(?:\s+sections?)?\s+({_list(_ID)})(?!\w)"),
     # (E5), (E2, E3), (E1: ...), (R1-R6)
     re.compile(rf"\(\s*({_list(_IDN)})\s*(?=[):;,])"),
     # the last item of a parenthetical list: (-4.17, -95.8, E7)
@@ -151,6 +151,8 @@ def test_a_made_up_id_does_not_resolve():
     ("# I1", {"I1"}),
     ("(ERRATA R1-R6)", {f"R{i}" for i in range(1, 7)}),
     ("ERRATA S1–S3 and R2..R3", {"S1", "S2", "S3", "R2", "R3"}),
+    ("stable above 1.8 ms: see ERRATA S4.", {"S4"}),
+    ("ERRATA Sx is no id", set()),
     ("see docs/errata.md#p2", {"P2"}),
     ("PRRPPR (P R R P P R: lift, luff)", set()),
     ("Inputs: x_d (6: task coordinates), F_f (3, N)", set()),
@@ -188,7 +190,7 @@ def test_errata_headings_are_unique_grouped_and_complete():
 def test_docs_index_links_resolve():
     index = (ROOT / "docs" / "README.md").read_text(encoding="utf-8")
     for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", index):
-        if target.endswith(".md") and target != "readings.md":     # readings.md is written separately
+        if target.endswith(".md") and target != "readings.md":     # readings.md lands from another branch
             assert (ROOT / "docs" / target).is_file(), f"docs/README.md links to a missing {target}"
 
 
