@@ -2,7 +2,10 @@
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
@@ -16,32 +19,85 @@ PAYLOAD_BODY = "payload"
 PAYLOAD_WELD = "payload_weld"
 
 
-def urdf_text(payload_mass: float | None = None) -> str:
-    """The arm's URDF, with the payload's mass [kg] (and inertia, scaled alike) replaced when given."""
-    text = URDF.read_text()
-    if payload_mass is None:
-        return text
-    start = text.index('<link name="payload">')
+MOVING_LINKS = ("lift_carriage", "luff_head", "slew_head", "boom_stage1", "boom_stage2", "wrist")
+G = 9.81
+
+
+@dataclass
+class ArmBody:
+    """What an arm is made of: the simulated machine (scenario ``plant``) or what every controller
+    believes (scenario ``controller_model``).  Defaults: the nominal arm of the URDF.
+
+    The masses and inertias of a link are scaled together (the same geometry, denser or lighter).
+    """
+    payload_weight: float = 4000.0      # N, the payload (section 4: 4000 N)
+    link_mass_scale: float = 1.0        # multiplies the mass and inertia of every moving link
+    link_mass_scales: list[float] = field(default_factory=lambda: [1.0] * 6)   # per link, MOVING_LINKS order
+    f_v: float = 0.1                    # viscous joint friction, N s/m or N m s/rad (section 4)
+    f_s: float = 0.5                    # Coulomb joint friction, N or N m (section 4)
+    v_s: float = 1e-3                   # m/s or rad/s, velocity scale of the smooth Coulomb term tanh(qd / v_s)
+
+    @property
+    def payload_mass(self) -> float:
+        """The payload's mass [kg]."""
+        return self.payload_weight / G
+
+    def scales(self) -> np.ndarray:
+        """The mass factor of each moving link (MOVING_LINKS order)."""
+        return self.link_mass_scale * np.asarray(self.link_mass_scales, float)
+
+    def check(self, where: str) -> None:
+        """Raises ValueError ``"<key> = <value>: <why>"`` for a value no arm can have."""
+        def need(ok, key, value, why):
+            if not ok:
+                raise ValueError(f"{where}.{key} = {value!r}: {why}")
+        need(0.0 <= self.payload_weight <= 1e6, "payload_weight", self.payload_weight, "must be in [0, 1e6] N")
+        need(0.05 <= self.link_mass_scale <= 20.0, "link_mass_scale", self.link_mass_scale, "must be in [0.05, 20]")
+        need(len(self.link_mass_scales) == 6 and all(0.05 <= x <= 20.0 for x in self.link_mass_scales),
+             "link_mass_scales", self.link_mass_scales, f"must be 6 factors in [0.05, 20] ({', '.join(MOVING_LINKS)})")
+        need(0.0 <= self.f_v <= 1e6, "f_v", self.f_v, "must be in [0, 1e6]")
+        need(0.0 <= self.f_s <= 1e6, "f_s", self.f_s, "must be in [0, 1e6]")
+        need(1e-6 <= self.v_s <= 1.0, "v_s", self.v_s, "must be in [1e-6, 1] m/s or rad/s")
+
+
+def _scale_link(text: str, link: str, mass: float | None = None, ratio: float | None = None) -> str:
+    """``text`` with the mass of ``link`` set to ``mass`` [kg] or multiplied by ``ratio``, its inertia alike."""
+    start = text.index(f'<link name="{link}">')
     end = text.index("</link>", start)
     block = text[start:end]
     m0 = float(re.search(r'<mass value="([^"]+)"', block).group(1))
-    ratio = float(payload_mass) / m0
-    block = re.sub(r'<mass value="[^"]+"', f'<mass value="{float(payload_mass):.17g}"', block)
+    ratio = float(mass) / m0 if mass is not None else float(ratio)
+    block = re.sub(r'<mass value="[^"]+"', f'<mass value="{m0 * ratio if mass is None else float(mass):.17g}"',
+                   block)
     block = re.sub(r'(i[xyz]{2})="([^"]+)"', lambda m: f'{m.group(1)}="{float(m.group(2)) * ratio:.17g}"', block)
     return text[:start] + block + text[end:]
 
 
-def add_arm(plant: MultibodyPlant, payload_mass: float | None = None):
+def urdf_text(payload_mass: float | None = None, link_scales=None) -> str:
+    """The arm's URDF, with the payload's mass [kg] (and inertia, scaled alike) replaced when given,
+    and each moving link's mass and inertia multiplied by ``link_scales`` (MOVING_LINKS order)."""
+    text = URDF.read_text()
+    if payload_mass is not None:
+        text = _scale_link(text, "payload", mass=payload_mass)
+    if link_scales is not None:
+        for link, k in zip(MOVING_LINKS, link_scales):
+            if k != 1.0:
+                text = _scale_link(text, link, ratio=k)
+    return text
+
+
+def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, link_scales=None):
     """Parses the arm into ``plant``, welds its base to the world and makes home the default position.
 
     Drake's zero would put q2 outside its range, so every joint's default is the paper's home
     q = [0, pi, -pi/2, 0.42, 10.16485, -pi/2].  ``payload_mass`` [kg] replaces the URDF's payload
-    mass (a controller's belief about the load; 0 leaves the load out).  Returns the model instance.
+    mass (0 leaves the load out); ``link_scales`` multiplies each moving link's mass and inertia.
+    Returns the model instance.
     """
-    if payload_mass is None:
+    if payload_mass is None and link_scales is None:
         (model,) = Parser(plant).AddModels(str(URDF))
     else:
-        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass), "urdf")
+        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass, link_scales), "urdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model))
     for name, q0 in zip(JOINT_NAMES, Q_HOME):
         plant.GetJointByName(name, model).set_default_positions([q0])
@@ -49,11 +105,12 @@ def add_arm(plant: MultibodyPlant, payload_mass: float | None = None):
 
 
 def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP,
-               payload_mass: float | None = None):
+               payload_mass: float | None = None, link_scales=None):
     """Adds the arm and its payload to ``builder`` (a new one when None).
 
     ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.  ``payload_mass`` [kg]
-    is the simulated payload (None: the URDF's 407.7 kg, 4000 N).
+    is the simulated payload (None: the URDF's 407.7 kg, 4000 N); ``link_scales`` multiplies each
+    moving link's mass and inertia (MOVING_LINKS order).
     Returns (builder, plant, scene_graph); the plant is finalized.
     """
     builder = builder or DiagramBuilder()
@@ -61,15 +118,15 @@ def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT
     if time_step > 0:
         config.discrete_contact_approximation = "sap"
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    add_arm(plant, payload_mass)
+    add_arm(plant, payload_mass, link_scales)
     plant.Finalize()
     return builder, plant, scene_graph
 
 
-def make_model_plant(payload_mass: float | None = None) -> MultibodyPlant:
+def make_model_plant(payload_mass: float | None = None, link_scales=None) -> MultibodyPlant:
     """A continuous, finalized plant without a scene graph: a controller's internal model."""
     plant = MultibodyPlant(time_step=0.0)
-    add_arm(plant, payload_mass)
+    add_arm(plant, payload_mass, link_scales)
     plant.Finalize()
     return plant
 
