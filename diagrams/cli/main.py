@@ -1,66 +1,209 @@
-"""The ``heavyarm`` command line: model, run, compare."""
-from __future__ import annotations
+"""The ``heavyarm`` command line: model, run, compare, play, bench.
 
+Every input is checked before any simulation starts (scenario, flags, output path, memory the logs
+need); a bad one is one line ``heavyarm: error: <where>: <key> = <value>: <why>`` and exit 2.
+"""
 import argparse
+import math
 import sys
 from pathlib import Path
 
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+EXIT_CODES = """exit codes:
+  0    every run finished
+  2    bad input (scenario, flag or output path): one line on stderr, nothing written
+  3    at least one run diverged (the report is still written and names the reason)
+  130  interrupted by Ctrl-C: one line, nothing half-written left behind"""
+
+# Ranges of the command-line numbers that are not scenario fields (those are in scenario.BOUNDS).
+FPS_RANGE = (1.0, 120.0)            # frames per second of a recording
+SERVE_RANGE = (0.0, 7 * 86400.0)    # s, how long `play` serves Meshcat
+REPEAT_RANGE = (1, 100)             # benchmark repetitions
+
+
+class UsageError(Exception):
+    """A bad command line: the message is one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage block) raised to ``main``, which exits 2."""
+
+    def error(self, message):
+        raise UsageError(message if " " not in self.prog else f"{self.prog.split(' ', 1)[1]}: {message}")
+
+
+def _bounded(flag: str, value, lo, hi, unit: str = ""):
+    if value is None:
+        return None
+    if not math.isfinite(value) or not lo <= value <= hi:
+        raise UsageError(f"{flag} = {value:g}: must be in [{lo:g}, {hi:g}]{' ' + unit if unit else ''}")
+    return value
+
+
+class Progress:
+    """Progress on stderr: carriage-return updates on a terminal, otherwise one line per finished run."""
+
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.open = False
+
+    def __call__(self, controller: str, t: float, T: float) -> None:
+        if self.tty:
+            bar = int(30 * t / T) if T > 0 else 30
+            print(f"\r  {controller:<16}[{'#' * bar}{'.' * (30 - bar)}] {t:6.1f}/{T:.1f} s", end="",
+                  file=self.stream, flush=True)
+            self.open = True
+
+    def done(self, controller: str, result) -> None:
+        """The line of a finished run: simulated time, wall time, and the reason if it diverged."""
+        t_end = float(result.t[-1]) if len(result.t) else 0.0
+        why = failure(result)
+        line = (f"  {controller:<16}{t_end:6.1f} s simulated in {result.wall_time:.1f} s"
+                + (f"  DIVERGED: {why}" if why else ""))
+        self.say(line)
+
+    def say(self, text: str) -> None:
+        if self.open:
+            print("\r" + " " * 72 + "\r", end="", file=self.stream)
+            self.open = False
+        print(text, file=self.stream, flush=True)
+
+
+def failure(result) -> str | None:
+    """None for a run that finished, else its reason (works with `status` or `success`/`message`)."""
+    success = getattr(result, "success", None)
+    if success is None:
+        status = getattr(result, "status", "ok")
+        return None if status == "ok" else status
+    return None if success else (getattr(result, "message", "") or "diverged")
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Shared arguments: the scenario with its overrides, the controllers
+
+def add_scenario_args(p: argparse.ArgumentParser) -> None:
+    """SCENARIO, ``--set KEY=VALUE`` (repeatable) and ``--duration`` for any subcommand that runs one."""
+    p.add_argument("scenario", help="a scenario name (paper, paper_tuned, ...) or a path (has a / or ends .yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario value, e.g. --set sliding_mode.Lambda=40 (repeatable; YAML value)")
+    p.add_argument("--duration", type=float, help="simulate this long instead of the scenario's duration [s]")
+
+
+def load_args_scenario(args):
+    """The scenario of ``add_scenario_args``'s arguments, overrides applied and validated."""
+    from heavyarm.diagrams.experiment.scenario import load_scenario, parse_set
+    overrides = [(*parse_set(text), "--set") for text in args.overrides]
+    if args.duration is not None:
+        overrides.append(("duration", args.duration, "--duration"))
+    return load_scenario(args.scenario, overrides=overrides)
+
+
+def _where(args) -> str:
+    from heavyarm.diagrams.experiment.scenario import resolve
+    return str(resolve(args.scenario))
+
+
+def controller_list(values) -> list[str]:
+    """``--controllers ipsmc power`` or ``ipsmc,power``; a name given twice runs once."""
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+    names = []
+    for v in values:
+        for c in v.replace(",", " ").split():
+            if c not in CONTROLLERS:
+                raise UsageError(f"--controllers: unknown controller {c!r} (choose from {', '.join(CONTROLLERS)})")
+            if c not in names:
+                names.append(c)
+    if values and not names:
+        raise UsageError("--controllers: no controller named")
+    return names
+
+
+def _simulate_all(scenario, controllers, where: str) -> tuple[dict, Progress]:
+    from heavyarm.diagrams.experiment.scenario import check_memory
+    from heavyarm.diagrams.experiment.simulation import simulate
+    check_memory(scenario, len(controllers), where)
+    progress = Progress()
+    results = {}
+    try:
+        for c in controllers:
+            results[c] = simulate(scenario, c, progress=progress)
+            progress.done(c, results[c])
+    finally:
+        if progress.open:
+            progress.say("")
+    return results, progress
+
+
+def _report_diverged(results) -> int:
+    bad = {c: failure(r) for c, r in results.items() if failure(r)}
+    for c, why in bad.items():
+        print(f"heavyarm: {c} diverged: {why}", file=sys.stderr)
+    return EXIT_DIVERGED if bad else EXIT_OK
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Subcommands
 
 def _model(args) -> int:
     from heavyarm.diagrams.recipe.arm import model_summary
     print(model_summary())
-    return 0
-
-
-def _controllers(text):
-    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
-    names = [c for c in text.replace(",", " ").split() if c]
-    for c in names:
-        if c not in CONTROLLERS:
-            raise argparse.ArgumentTypeError(f"unknown controller {c!r} (choose from {', '.join(CONTROLLERS)})")
-    return names
+    return EXIT_OK
 
 
 def _compare(args) -> int:
+    from heavyarm.diagrams.experiment.output import check_folder
+    from heavyarm.diagrams.experiment.report import summary_table, write_report
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
-    from heavyarm.diagrams.experiment.report import compare, summary_table
-    from heavyarm.diagrams.experiment.scenario import load_scenario
-    scenario = load_scenario(args.scenario)
-    out = Path(args.out or f"reports/{scenario.name}")
-    controllers = args.controllers or list(CONTROLLERS)
-    results = compare(scenario, out, controllers, progress=True, duration=args.duration)
+    scenario = load_args_scenario(args)
+    controllers = controller_list(args.controllers) or list(CONTROLLERS)
+    out = check_folder(args.out or Path("reports") / scenario.name, make_parent=args.out is None)
+    results, progress = _simulate_all(scenario, controllers, _where(args))
+    progress.say("  writing the report: metrics, figures, playback ...")
+    write_report(results, scenario, out)
     print(summary_table(results))
     print(f"wrote {out}/report.md and report.html")
-    return 0
+    return _report_diverged(results)
 
 
 def _run(args) -> int:
+    from heavyarm.diagrams.experiment.output import check_folder
     from heavyarm.diagrams.experiment.report import summary_table, write_report
-    from heavyarm.diagrams.experiment.scenario import load_scenario
+    from heavyarm.diagrams.experiment.scenario import check_memory
     from heavyarm.diagrams.experiment.simulation import simulate
-    scenario = load_scenario(args.scenario)
-    r = simulate(scenario, args.controller, progress=True, duration=args.duration, fast=not args.reference)
+    scenario = load_args_scenario(args)
+    out = check_folder(args.out) if args.out else None
+    check_memory(scenario, 1, _where(args))
+    progress = Progress()
+    r = simulate(scenario, args.controller, progress=progress, fast=not args.reference)
+    progress.done(args.controller, r)
     print(summary_table({args.controller: r}))
-    if args.out:
-        write_report({args.controller: r}, scenario, Path(args.out))
-        print(f"wrote {args.out}")
-    return 0
+    if out:
+        progress.say("  writing the report: metrics, figures, playback ...")
+        write_report({args.controller: r}, scenario, out)
+        print(f"wrote {out}")
+    return _report_diverged({args.controller: r})
 
 
 def _play(args) -> int:
     import time
-    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+    from heavyarm.diagrams.experiment.output import check_file
     from heavyarm.diagrams.experiment.playback import record, write_static_html
-    from heavyarm.diagrams.experiment.scenario import load_scenario
-    from heavyarm.diagrams.experiment.simulation import simulate
-    scenario = load_scenario(args.scenario)
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+    _bounded("--fps", args.fps, *FPS_RANGE, "frames per second")
+    _bounded("--serve-seconds", args.serve_seconds, *SERVE_RANGE, "s")
+    scenario = load_args_scenario(args)
+    html = check_file(args.html) if args.html else None
     controllers = list(CONTROLLERS) if args.controller == "all" else [args.controller]
-    results = {c: simulate(scenario, c, progress=True, duration=args.duration) for c in controllers}
-    if args.html:
-        size = write_static_html(results, Path(args.html), args.fps)
-        print(f"wrote {args.html} ({size / 1e6:.2f} MB, {args.fps:g} frames per second)")
-        return 0
+    results, progress = _simulate_all(scenario, controllers, _where(args))
+    if html:
+        progress.say("  writing the playback ...")
+        size = write_static_html(results, html, args.fps)
+        print(f"wrote {html} ({size / 1e6:.2f} MB, {args.fps:g} frames per second)")
+        return _report_diverged(results)
     from pydrake.geometry import StartMeshcat
+    progress.say("  recording the playback ...")
     meshcat = StartMeshcat()
     record(meshcat, results, args.fps)
     print(f"Meshcat: {meshcat.web_url()}  (the run plays in Open Controls > Animations; Ctrl-C stops)", flush=True)
@@ -70,51 +213,61 @@ def _play(args) -> int:
         else:
             while True:
                 time.sleep(3600)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:   # stopping the server is how `play` ends, not an interruption of work
         pass
-    return 0
+    return _report_diverged(results)
 
 
 def _bench(args) -> int:
+    _bounded("--repeat", args.repeat, *REPEAT_RANGE)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out = {out}: exists and is not a folder")
+    if not out.exists() and not out.parent.is_dir():
+        raise UsageError(f"--out = {out}: its parent folder does not exist")
     from heavyarm.diagrams.experiment.bench import benchmark_md, run_benchmark, write_benchmark
     result = run_benchmark(repeat=args.repeat, compare_wall=not args.no_compare)
-    write_benchmark(result, Path(args.out))
+    write_benchmark(result, out)
     print(benchmark_md(result))
-    print(f"wrote {args.out}/benchmark.md and benchmark.json")
-    return 0
+    print(f"wrote {out}/benchmark.md and benchmark.json")
+    return EXIT_OK
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``heavyarm`` argument parser (its --help lists the exit codes)."""
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
-    p = argparse.ArgumentParser(prog="heavyarm", description="Hybrid IPSMC control of a heavy long manipulator (Drake)")
+    p = _Parser(prog="heavyarm", description="Hybrid IPSMC control of a heavy long manipulator (Drake)",
+                epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     m = sub.add_parser("model", help="print the arm model summary")
     m.set_defaults(func=_model)
-    c = sub.add_parser("compare", help="run every controller on SCENARIO and write the report")
-    c.add_argument("scenario", help="a name from diagrams/scenarios/ or a path to a YAML file")
-    c.add_argument("--out", help="output folder (default reports/<scenario name>)")
-    c.add_argument("--controllers", type=_controllers, help=f"subset of: {' '.join(CONTROLLERS)}")
-    c.add_argument("--duration", type=float, help="simulate this long instead of the scenario's duration [s]")
+    c = sub.add_parser("compare", help="run every controller on SCENARIO and write the report",
+                       epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_scenario_args(c)
+    c.add_argument("--out", help="output folder: new, or an earlier heavyarm report (default reports/<name>)")
+    c.add_argument("--controllers", nargs="+", default=[], metavar="NAME",
+                   help=f"subset of: {' '.join(CONTROLLERS)} (space or comma separated)")
     c.set_defaults(func=_compare)
-    r = sub.add_parser("run", help="run one controller on SCENARIO")
-    r.add_argument("scenario")
+    r = sub.add_parser("run", help="run one controller on SCENARIO", epilog=EXIT_CODES,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_scenario_args(r)
     r.add_argument("--controller", default="ipsmc", choices=CONTROLLERS)
-    r.add_argument("--out")
-    r.add_argument("--duration", type=float)
+    r.add_argument("--out", help="also write a report here (new, or an earlier heavyarm report)")
     r.add_argument("--reference", action="store_true",
                    help="run the per-block reference diagram instead of the fast one (same results)")
     r.set_defaults(func=_run)
-    pl = sub.add_parser("play", help="replay SCENARIO in Meshcat (served on localhost, or --html FILE)")
-    pl.add_argument("scenario")
+    pl = sub.add_parser("play", help="replay SCENARIO in Meshcat (served on localhost, or --html FILE)",
+                        epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_scenario_args(pl)
     pl.add_argument("--controller", default="ipsmc", choices=list(CONTROLLERS) + ["all"],
                     help="one controller, or all of them side by side")
-    pl.add_argument("--html", help="write a self-contained static recording to this file instead of serving")
-    pl.add_argument("--fps", type=float, default=20.0, help="recording frame rate (default 20)")
-    pl.add_argument("--duration", type=float)
+    pl.add_argument("--html", help="write a self-contained recording to this file (new, or one heavyarm wrote)")
+    pl.add_argument("--fps", type=float, default=20.0,
+                    help=f"recording frame rate, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default 20)")
     pl.add_argument("--serve-seconds", type=float, help="stop serving after this long (default: until Ctrl-C)")
     pl.set_defaults(func=_play)
     b = sub.add_parser("bench", help="real-time factors against the all-C++ anchor; writes reports/benchmark.*")
-    b.add_argument("--repeat", type=int, default=3)
+    b.add_argument("--repeat", type=int, default=3, help=f"{REPEAT_RANGE[0]} to {REPEAT_RANGE[1]} (default 3)")
     b.add_argument("--out", default="reports")
     b.add_argument("--no-compare", action="store_true", help="skip timing a whole `compare paper`")
     b.set_defaults(func=_bench)
@@ -122,13 +275,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from heavyarm.diagrams.experiment.scenario import ScenarioError
-    args = build_parser().parse_args(argv)
+    """Runs the command line; returns the exit code (0 ok, 2 bad input, 3 a run diverged, 130 Ctrl-C)."""
     try:
+        from heavyarm.diagrams.experiment.output import OutputError
+        from heavyarm.diagrams.experiment.scenario import ScenarioError
+        args = build_parser().parse_args(argv)
         return args.func(args)
-    except ScenarioError as exc:
+    except KeyboardInterrupt:
+        print(("\n" if sys.stderr.isatty() else "") + "heavyarm: interrupted (Ctrl-C); nothing half-written was left",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (UsageError, ScenarioError, OutputError) as exc:
         print(f"heavyarm: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

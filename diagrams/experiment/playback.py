@@ -7,7 +7,7 @@ logged positions frame by frame; nothing is simulated again.
 """
 from __future__ import annotations
 
-import os
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +17,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
+from heavyarm.diagrams.experiment.output import write_html
 from heavyarm.diagrams.recipe.plant import urdf_text
 from heavyarm.systems.kinematics import JOINT_NAMES
 
@@ -83,14 +84,17 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
 
 def write_static_html(results: dict, path: Path, fps: float = FPS) -> int:
     """Writes a self-contained recording (Meshcat.StaticHtml) to ``path`` atomically; returns its size."""
-    meshcat = StartMeshcat()
+    drake_log = logging.getLogger("drake")
+    level = drake_log.level
+    drake_log.setLevel(logging.WARNING)    # no "Meshcat listening" line: this Meshcat serves nobody
+    try:
+        meshcat = StartMeshcat()
+    finally:
+        drake_log.setLevel(level)
     try:
         record(meshcat, results, fps)
         html = meshcat.StaticHtml()
     finally:
         meshcat.Delete()
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(html)
-    os.replace(tmp, path)
+    path = write_html(path, html)   # new or our own file only, atomically (output.py)
     return path.stat().st_size

@@ -2,18 +2,17 @@
 from __future__ import annotations
 
 import base64
+import dataclasses
 import csv
 import io
 import json
-import os
-import shutil
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from heavyarm.diagrams.experiment.metrics import AFTER, AXES, HF_CUTOFF, compute_metrics, improvement
+from heavyarm.diagrams.experiment.output import Staging
 from heavyarm.diagrams.experiment.scenario import Scenario, dump_scenario
 from heavyarm.diagrams.experiment.simulation import RunResult, simulate
 
@@ -149,8 +148,15 @@ def claims_table(metrics: dict) -> tuple[list[list[str]], list[str]]:
         ok_err = err <= bound
         ok_imp = better is None or (imp and all(v >= better for v in imp.values()))
         verdict = "agrees" if ok_err and ok_imp else "does not agree"
+        if not late:
+            verdict = f"not evaluated (the run ends before the claim's window after {AFTER:g} s)"
         if ours["status"] != "ok":
             verdict = "not reproduced (the run diverged)"
+        if not late and ours["status"] == "ok":
+            rows.append([claim, "-", "-", verdict])
+            words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the run ends before {AFTER:g} s, "
+                         f"so this claim is not evaluated.")
+            continue
         rows.append([claim, f"{1e3 * err:.2f} mm max after 4 s", imp_text, verdict])
         words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the simulation gives a maximum error of "
                      f"{1e3 * err:.2f} mm after 4 s (bound {1e3 * bound:.0f} mm: {'within' if ok_err else 'outside'})"
@@ -160,10 +166,12 @@ def claims_table(metrics: dict) -> tuple[list[list[str]], list[str]]:
 
 
 def write_report(results: dict, scenario: Scenario, out: Path) -> None:
-    """Writes every output into a temporary folder beside ``out`` and then renames it into place."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    """Writes every output into a temporary sibling of ``out`` and swaps it into place (see ``output``).
+
+    ``out`` must be new or an earlier heavyarm report (OutputError otherwise, before anything is written).
+    """
+    staging = Staging(out, make_parent=True)
+    tmp = staging.path
     try:
         for name, r in results.items():
             save_series(r, tmp / f"series_{name}.npz")
@@ -209,15 +217,9 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                "rows = samples), `scenario.yaml` (exactly what ran), `playback.html`."]
         (tmp / "report.md").write_text("\n".join(md) + "\n")
         (tmp / "report.html").write_text(_html("\n".join(md), tmp))
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-            os.replace(out, old / "x")
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
+        staging.commit()
     except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
+        staging.abort()
         raise
 
 
@@ -266,10 +268,12 @@ def _html(md: str, folder: Path) -> str:
     return f"<!doctype html><html><head><meta charset='utf-8'><title>heavyarm report</title><style>{style}</style></head><body>{''.join(body)}</body></html>\n"
 
 
-def compare(scenario: Scenario, out: Path, controllers, progress: bool = True, duration: float | None = None):
+def compare(scenario: Scenario, out: Path, controllers, progress=None, duration: float | None = None):
+    if duration is not None:    # the report's scenario.yaml must say what ran
+        scenario = dataclasses.replace(scenario, duration=duration)
     results = {}
     for c in controllers:
-        results[c] = simulate(scenario, c, progress=progress, duration=duration)
+        results[c] = simulate(scenario, c, progress=progress)
     write_report(results, scenario, out)
     return results
 

@@ -1,17 +1,32 @@
-"""Scenarios: typed dataclasses loaded from YAML (unknown keys rejected), validated with clear errors."""
+"""Scenarios: typed dataclasses loaded from layered YAML, every value checked, errors one line long.
+
+A scenario file may name a ``base`` scenario and hold only the keys it changes (``paper_tuned.yaml`` is
+``base: paper`` plus ``sliding_mode.Lambda``).  Dotted-key overrides (``heavyarm ... --set
+sliding_mode.Lambda=40``, ``load_scenario("paper", overrides={"sliding_mode.Lambda": 40})``) are applied last.
+Every number a user can give has a stated range (``BOUNDS``); a bad value raises ``ScenarioError`` whose
+message is ``<where>: <key> = <value>: <why>``, ``<where>`` being the file, ``--set`` or ``overrides`` that
+gave the value.
+"""
 
 import dataclasses
 import math
+import re
+import reprlib
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_dump_typed
 
 from heavyarm.systems.disturbances import DisturbanceParams
 from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
 from heavyarm.systems.reaching_laws import ReachingLawParams
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+MAX_FILE_BYTES = 1_000_000      # a scenario is a few kB; anything this large is not one
+MAX_BASE_DEPTH = 8              # base: chains longer than this are refused (and catch cycles early)
+SLUG = re.compile(r"[A-Za-z0-9_.-]+")
 
 
 class ScenarioError(ValueError):
@@ -63,7 +78,7 @@ class Baselines:
 @dataclass
 class Scenario:
     """Everything a run needs; written next to its results."""
-    name: str = "unnamed"
+    name: str = "unnamed"           # a file-name slug: the default output folder is reports/<name>
     description: str = ""
     duration: float = 10.0          # s, simulated time
     time_step: float = 1e-3         # s, plant step and controller period
@@ -79,64 +94,291 @@ class Scenario:
     baselines: Baselines = field(default_factory=Baselines)
 
 
-def resolve(name_or_path: str) -> Path:
-    """A scenario name from diagrams/scenarios/ or a path to a YAML file."""
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        return p
+# Every number in a scenario: (low, high, low included, high included, unit).  The ranges are wide
+# (they admit any study that makes physical sense) but finite, so a typo cannot ask for 1e300 of anything.
+BOUNDS = {
+    "duration": (0.0, 3600.0, False, True, "s"),
+    "time_step": (1e-5, 1.8e-3, True, True, "s (the IPSMC inner branch is unstable above 1.807 ms, ERRATA S4)"),
+    "seed": (0, 2**32 - 1, True, True, ""),
+    "payload_weight": (0.0, 1e5, False, True, "N"),
+    "nominal_payload_weight": (0.0, 1e5, True, True, "N"),
+    "trajectory.plan_duration": (0.0, 3600.0, False, True, "s"),
+    "disturbance.sign_gain": (0.0, 1e6, True, True, "N or N m"),
+    "disturbance.viscous_gain": (0.0, 1e6, True, True, "N s/m or N m s/rad"),
+    "disturbance.periodic_amplitude": (0.0, 1e6, True, True, "N or N m"),
+    "disturbance.periodic_frequency": (0.0, 1e4, True, True, "rad/s"),
+    "disturbance.noise_std": (0.0, 1e6, True, True, "N or N m"),
+    "disturbance.scale": (0.0, 100.0, True, True, ""),
+    "friction.f_v": (0.0, 1e6, True, True, "N s/m or N m s/rad"),
+    "friction.f_s": (0.0, 1e6, True, True, "N or N m"),
+    "friction.v_s": (0.0, 1.0, False, True, "m/s or rad/s"),
+    "impedance.M_d": (0.0, 1e7, False, True, "kg"),
+    "impedance.B_d": (0.0, 1e9, True, True, "N s/m"),
+    "impedance.K_d": (0.0, 1e10, False, True, "N/m"),
+    "sliding_mode.Lambda": (0.0, 1e4, False, True, "1/s"),
+    "sliding_mode.laws.eps": (0.0, 1e7, False, True, "N"),
+    "sliding_mode.laws.alpha1": (0.0, 10.0, False, True, ""),
+    "sliding_mode.laws.alpha2": (0.0, 1.0, False, False, "(eq. 36)"),
+    "sliding_mode.laws.mu": (0.0, 1.0, False, False, ""),
+    "sliding_mode.laws.phi": (0.0, 0.5, False, False, ""),
+    "sliding_mode.laws.k1": (0.0, 1e7, False, True, ""),
+    "sliding_mode.laws.beta1": (0.0, 10.0, False, True, ""),
+    "sliding_mode.laws.k2": (0.0, 1e7, False, True, ""),
+    "sliding_mode.laws.beta2": (0.0, 10.0, False, True, ""),
+    "sliding_mode.laws.power_alpha": (0.0, 1.0, False, False, ""),
+    "sliding_mode.laws.linear_gain": (0.0, 1e4, False, True, "1/s"),
+    "force.K_fp": (0.0, 1e3, True, True, ""),
+    "force.sensor_filter": (0.0, 10.0, True, True, "s"),
+    "baselines.omega_n": (0.0, 1e3, False, True, "rad/s"),
+}
+CHOICES = {
+    "trajectory.kind": ("quintic", "cubic"),
+    "sliding_mode.reaching_scale": ("force", "inertia"),
+    "sliding_mode.laws.nfal_variant": ("printed", "continuous"),
+    "force.mixing": ("additive", "literal"),
+    "disturbance.periodic_where": ("joints123", "cartesian"),
+}
+MAX_TEXT = 10_000               # characters of a description
+
+
+# ---------------------------------------------------------------------------------------------------------
+# YAML as users write it: the YAML 1.2 core schema (1e-3 is a number, 010 is ten, `no` is a string) and
+# duplicate keys refused.  PyYAML's safe_load follows YAML 1.1, where 1e-3 is the string "1e-3".
+
+class _Loader(yaml.SafeLoader):
+    yaml_implicit_resolvers = {k: [r for r in v if r[0] not in (
+        "tag:yaml.org,2002:float", "tag:yaml.org,2002:int", "tag:yaml.org,2002:bool")]
+        for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
+                key = (key_node.tag, key_node.value)
+                if key in seen:
+                    raise _DuplicateKey(key_node.value, seen[key], key_node.start_mark.line + 1)
+                seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+class _DuplicateKey(yaml.YAMLError):
+    def __init__(self, key: str, first: int, second: int):
+        super().__init__(f"{key}: duplicate key (lines {first} and {second})")
+
+
+_Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                              list("tTfF"))
+_Loader.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$"),
+                              list("-+0123456789"))
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+               r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"), list("-+0123456789."))
+
+
+def _int(loader, node):
+    text = loader.construct_scalar(node)
+    if text.startswith(("0o", "0x")):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    return int(text)
+
+
+def _float(loader, node):
+    text = loader.construct_scalar(node).lower()
+    if text.endswith("inf"):
+        return -math.inf if text.startswith("-") else math.inf
+    return math.nan if text == ".nan" else float(text)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _int)
+_Loader.add_constructor("tag:yaml.org,2002:float", _float)
+
+
+def parse_yaml(text: str, where: str):
+    """The YAML value of ``text`` (1.2 core schema, duplicate keys refused); ScenarioError if it is not YAML."""
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except _DuplicateKey as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
+    except (RecursionError, ValueError, OverflowError) as exc:
+        raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split()) or type(exc).__name__}") from None
+
+
+def _read(path: Path) -> str:
+    """The text of a scenario file, or a one-line ScenarioError (missing, a folder, not UTF-8, empty)."""
+    try:
+        if path.is_dir():
+            raise ScenarioError(f"{path}: is a folder, not a scenario file")
+        if not path.exists():
+            raise ScenarioError(f"{path}: no such file")
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: {len(data)} bytes: too large for a scenario (at most {MAX_FILE_BYTES})")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    if not text.strip():
+        raise ScenarioError(f"{path}: empty file (a scenario needs at least `base: paper` or a name)")
+    return text
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Names and paths
+
+def known_scenarios() -> list[str]:
+    """The names of the scenarios that ship with the package."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+
+
+def is_path(name_or_path: str) -> bool:
+    """A scenario argument is a path when it has a path separator or ends in .yaml/.yml, else a name."""
+    return "/" in name_or_path or "\\" in name_or_path or name_or_path.endswith((".yaml", ".yml"))
+
+
+def resolve(name_or_path: str, relative_to: Path | None = None) -> Path:
+    """The file of a scenario: a path (see ``is_path``; relative ones to ``relative_to``) or a package name."""
+    if is_path(name_or_path):
+        p = Path(name_or_path).expanduser()
+        return p if relative_to is None or p.is_absolute() else relative_to / p
+    if name_or_path not in known_scenarios():
+        raise ScenarioError(f"{name_or_path}: no such scenario (known: {', '.join(known_scenarios())}; "
+                            "a file needs a / or a .yaml ending)")
     return SCENARIO_DIR / f"{name_or_path}.yaml"
 
 
-def load_scenario(name_or_path: str) -> Scenario:
-    path = resolve(name_or_path)
-    if not path.is_file():
-        known = ", ".join(sorted(x.stem for x in SCENARIO_DIR.glob("*.yaml")))
-        raise ScenarioError(f"{path}: no such scenario (known: {known})")
-    import yaml
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
-    _typecheck(raw if raw is not None else {}, Scenario, "", str(path))
-    try:
-        scenario = yaml_load_typed(schema=Scenario, filename=str(path))
-    except Exception as exc:   # the yaml loader's own messages name the key
-        msg = " ".join(str(exc).split())
-        raise ScenarioError(f"{path}: {msg}") from None
-    validate(scenario, str(path))
-    return scenario
+# ---------------------------------------------------------------------------------------------------------
+# Layers: base files, the file itself, overrides; each leaf remembers who gave it (for the messages)
+
+_show = reprlib.Repr()
+_show.maxstring, _show.maxother, _show.maxlist, _show.maxdict, _show.maxlevel = 60, 60, 8, 4, 3
 
 
-_KINDS = {float: (int, float), int: (int,), bool: (bool,), str: (str,)}
+def _fmt(value) -> str:
+    return " ".join(_show.repr(value).split())
 
 
-def _typecheck(raw, schema, prefix: str, where: str) -> None:
-    """Unknown keys and wrong types, named by their dotted key (before the typed loader runs)."""
-    import typing
+def _merge(dst: dict, src: dict, origin: dict, where: str, prefix: str = "") -> None:
+    for key, value in src.items():
+        full = f"{prefix}{key}"
+        if isinstance(value, dict) and isinstance(dst.get(key), dict):
+            _merge(dst[key], value, origin, where, full + ".")
+        else:
+            dst[key] = value
+            for k in [k for k in origin if k == full or k.startswith(full + ".")]:
+                del origin[k]
+            origin[full] = where
+
+
+def _layers(path: Path, seen: tuple = ()) -> tuple[dict, dict]:
+    """The merged raw mapping of ``path`` and its bases, and the file each leaf came from."""
+    if len(seen) >= MAX_BASE_DEPTH or path.resolve() in seen:
+        raise ScenarioError(f"{path}: base = {path.stem!r}: the chain of bases loops or is deeper than "
+                            f"{MAX_BASE_DEPTH}")
+    return _layered(parse_yaml(_read(path), str(path)), str(path), path.parent, seen + (path.resolve(),))
+
+
+def _layered(raw, where: str, folder: Path | None, seen: tuple = ()) -> tuple[dict, dict]:
+    """``raw`` merged over its ``base`` (a name, or a path relative to ``folder``), with the leaves' origins."""
+    if raw is None:
+        raise ScenarioError(f"{where}: empty (a scenario needs at least `base: paper` or a name)")
     if not isinstance(raw, dict):
-        raise ScenarioError(f"{where}: {prefix.rstrip('.') or '<root>'} = {raw!r}: must be a mapping")
+        raise ScenarioError(f"{where}: <top> = {_fmt(raw)}: must be a mapping of keys to values")
+    merged, origin = {}, {}
+    if "base" in raw:
+        raw = dict(raw)
+        base = raw.pop("base")
+        if not isinstance(base, str) or not base:
+            raise ScenarioError(f"{where}: base = {_fmt(base)}: must be a scenario name or a path")
+        try:
+            base_path = resolve(base, relative_to=folder)
+        except ScenarioError as exc:
+            raise ScenarioError(f"{where}: base = {base!r}: {str(exc).split(': ', 1)[1]}") from None
+        merged, origin = _layers(base_path, seen)
+    _merge(merged, raw, origin, where)
+    return merged, origin
+
+
+def _set_dotted(raw: dict, key, value, where: str, origin: dict) -> None:
+    if not isinstance(key, str) or not key or any(not part for part in key.split(".")):
+        raise ScenarioError(f"{where}: {_fmt(key)}: must be a dotted key like sliding_mode.Lambda")
+    schema, node, parts = Scenario, raw, key.split(".")
+    for i, part in enumerate(parts):
+        hints = typing.get_type_hints(schema) if dataclasses.is_dataclass(schema) else {}
+        if part not in hints:
+            known = ", ".join(hints) if hints else "none: it is not a group"
+            raise ScenarioError(f"{where}: {key} = {_fmt(value)}: unknown key {'.'.join(parts[:i + 1])} "
+                                f"(known: {known})")
+        schema = hints[part]
+        if i < len(parts) - 1:
+            if not isinstance(node.get(part), dict):
+                node[part] = {}
+            node = node[part]
+    _merge(node, {parts[-1]: value}, origin, where, "".join(p + "." for p in parts[:-1]))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Types: the raw mapping into the dataclasses, every key known, every value of its type
+
+def _origin_of(origin: dict, key: str, default: str) -> str:
+    key = key.split("[")[0]
+    while key:
+        if key in origin:
+            return origin[key]
+        key = key.rpartition(".")[0]
+    return default
+
+
+def _build(raw, schema, prefix: str, where):
     hints = typing.get_type_hints(schema)
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where(prefix)}: {prefix.rstrip('.') or '<top>'} = {_fmt(raw)}: must be a mapping")
+    obj = schema()
     for key, value in raw.items():
         full = f"{prefix}{key}"
-        if key not in hints:
-            raise ScenarioError(f"{where}: {full} = {value!r}: unknown key (known: {', '.join(hints)})")
-        kind = hints[key]
-        if dataclasses.is_dataclass(kind):
-            _typecheck(value, kind, full + ".", where)
-            continue
-        origin = typing.get_origin(kind)
-        if origin is list:
-            (item,) = typing.get_args(kind)
-            if not isinstance(value, list) or not all(
-                    isinstance(x, _KINDS[item]) and not isinstance(x, bool) for x in value):
-                raise ScenarioError(f"{where}: {full} = {value!r}: must be a list of {item.__name__}")
-            continue
-        ok = isinstance(value, _KINDS.get(kind, (object,)))
-        if kind in (int, float) and isinstance(value, bool):
-            ok = False
-        if not ok:
-            raise ScenarioError(f"{where}: {full} = {value!r}: must be {kind.__name__}")
+        if not isinstance(key, str) or key not in hints:
+            raise ScenarioError(f"{where(full)}: {_fmt(key) if not isinstance(key, str) else full} = {_fmt(value)}: "
+                                f"unknown key (known: {', '.join(hints)})")
+        setattr(obj, key, _typed(value, hints[key], full, where))
+    return obj
 
+
+def _number(value, kind, key, where):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (kind is int and isinstance(value, float)):
+        raise ScenarioError(f"{where(key)}: {key} = {_fmt(value)}: must be {'an integer' if kind is int else 'a number'}")
+    if kind is float:
+        try:
+            value = float(value)
+        except OverflowError:
+            raise ScenarioError(f"{where(key)}: {key} = {_fmt(value)}: must be a finite number") from None
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(f"{where(key)}: {key} = {_fmt(value)}: must be a finite number")
+    return value
+
+
+def _typed(value, kind, key, where):
+    if dataclasses.is_dataclass(kind):
+        return _build(value, kind, key + ".", where)
+    if typing.get_origin(kind) is list:
+        (item,) = typing.get_args(kind)
+        if not isinstance(value, list):
+            raise ScenarioError(f"{where(key)}: {key} = {_fmt(value)}: must be a list of numbers")
+        return [_number(x, item, f"{key}[{i}]", where) for i, x in enumerate(value)]
+    if kind in (int, float):
+        return _number(value, kind, key, where)
+    if kind is bool and not isinstance(value, bool):
+        raise ScenarioError(f"{where(key)}: {key} = {_fmt(value)}: must be true or false")
+    if kind is str and not isinstance(value, str):
+        raise ScenarioError(f"{where(key)}: {key} = {_fmt(value)}: must be a string")
+    return value
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Values: every number in its range, every choice one of its words
 
 def _walk(obj, prefix=""):
     for f in dataclasses.fields(obj):
@@ -148,55 +390,37 @@ def _walk(obj, prefix=""):
             yield key, v
 
 
-def validate(s: Scenario, where: str = "<scenario>") -> None:
+def _range_text(lo, hi, lo_in, hi_in, unit) -> str:
+    def num(x):
+        return str(x) if isinstance(x, int) else f"{x:g}"
+    return f"must be in {'[' if lo_in else '('}{num(lo)}, {num(hi)}{']' if hi_in else ')'}{' ' + unit if unit else ''}"
+
+
+def validate(s: Scenario, where="<scenario>") -> None:
+    """Raises ScenarioError for the first value out of its range; ``where`` is a label or key -> label."""
+    label = where if callable(where) else (lambda key: where)
+
     def bad(key, value, why):
-        raise ScenarioError(f"{where}: {key} = {value!r}: {why}")
+        raise ScenarioError(f"{label(key)}: {key} = {_fmt(value)}: {why}")
 
     for key, v in _walk(s):
-        vals = v if isinstance(v, list) else [v]
-        for x in vals:
+        for i, x in enumerate(v if isinstance(v, list) else [v]):
             if isinstance(x, float) and not math.isfinite(x):
-                bad(key, v, "must be a finite number")
-    p = s.sliding_mode.laws
-    checks = [
-        ("duration", s.duration, s.duration > 0, "must be > 0"),
-        ("time_step", s.time_step, 0 < s.time_step <= 1.8e-3,
-         "must be in (0, 1.8e-3] s (the IPSMC inner branch is unstable above 1.807 ms, ERRATA S4)"),
-        ("payload_weight", s.payload_weight, s.payload_weight > 0, "must be > 0 N"),
-        ("nominal_payload_weight", s.nominal_payload_weight, s.nominal_payload_weight >= 0, "must be >= 0 N"),
-        ("trajectory.kind", s.trajectory.kind, s.trajectory.kind in ("quintic", "cubic"), "must be quintic or cubic"),
-        ("trajectory.plan_duration", s.trajectory.plan_duration, s.trajectory.plan_duration > 0, "must be > 0"),
-        ("sliding_mode.Lambda", s.sliding_mode.Lambda, s.sliding_mode.Lambda > 0, "must be > 0"),
-        ("sliding_mode.reaching_scale", s.sliding_mode.reaching_scale,
-         s.sliding_mode.reaching_scale in ("force", "inertia"), "must be force or inertia"),
-        ("sliding_mode.laws.mu", p.mu, 0 < p.mu < 1, "must be in (0, 1)"),
-        ("sliding_mode.laws.phi", p.phi, 0 < p.phi < 0.5, "must be in (0, 0.5)"),
-        ("sliding_mode.laws.eps", p.eps, p.eps > 0, "must be > 0"),
-        ("sliding_mode.laws.alpha1", p.alpha1, p.alpha1 > 0, "must be > 0"),
-        ("sliding_mode.laws.alpha2", p.alpha2, 0 < p.alpha2 < 1, "must be in (0, 1) (eq. 36)"),
-        ("sliding_mode.laws.k1", p.k1, p.k1 > 0, "must be > 0"),
-        ("sliding_mode.laws.k2", p.k2, p.k2 > 0, "must be > 0"),
-        ("sliding_mode.laws.beta1", p.beta1, p.beta1 > 0, "must be > 0"),
-        ("sliding_mode.laws.beta2", p.beta2, p.beta2 > 0, "must be > 0"),
-        ("sliding_mode.laws.power_alpha", p.power_alpha, 0 < p.power_alpha < 1, "must be in (0, 1)"),
-        ("sliding_mode.laws.nfal_variant", p.nfal_variant, p.nfal_variant in ("printed", "continuous"),
-         "must be printed or continuous"),
-        ("impedance.M_d", s.impedance.M_d, s.impedance.M_d > 0, "must be > 0"),
-        ("impedance.B_d", s.impedance.B_d, s.impedance.B_d >= 0, "must be >= 0"),
-        ("impedance.K_d", s.impedance.K_d, s.impedance.K_d > 0, "must be > 0"),
-        ("force.mixing", s.force.mixing, s.force.mixing in ("additive", "literal"), "must be additive or literal"),
-        ("force.selection", s.force.selection, len(s.force.selection) == 6 and all(x in (0.0, 1.0) for x in s.force.selection),
-         "must be six entries of 0 or 1"),
-        ("force.sensor_filter", s.force.sensor_filter, s.force.sensor_filter >= 0, "must be >= 0 s"),
-        ("disturbance.periodic_where", s.disturbance.periodic_where,
-         s.disturbance.periodic_where in ("joints123", "cartesian"), "must be joints123 or cartesian"),
-        ("disturbance.noise_std", s.disturbance.noise_std, s.disturbance.noise_std >= 0, "must be >= 0"),
-        ("friction.v_s", s.friction.v_s, s.friction.v_s > 0, "must be > 0"),
-        ("baselines.omega_n", s.baselines.omega_n, s.baselines.omega_n > 0, "must be > 0"),
-    ]
-    for key, value, ok, why in checks:
-        if not ok:
-            bad(key, value, why)
+                bad(key if not isinstance(v, list) else f"{key}[{i}]", x, "must be a finite number")
+        if key in BOUNDS:
+            lo, hi, lo_in, hi_in, unit = BOUNDS[key]
+            if not ((lo <= v if lo_in else lo < v) and (v <= hi if hi_in else v < hi)):
+                bad(key, v, _range_text(lo, hi, lo_in, hi_in, unit))
+        elif key in CHOICES and v not in CHOICES[key]:
+            bad(key, v, f"must be {' or '.join(CHOICES[key])}")
+    if not SLUG.fullmatch(s.name) or s.name in (".", ".."):
+        bad("name", s.name, "must be a file-name slug (letters, digits, _ - .; not . or ..): it names the "
+            "output folder")
+    if len(s.description) > MAX_TEXT:
+        bad("description", s.description, f"must be at most {MAX_TEXT} characters")
+    sel = s.force.selection
+    if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
+        bad("force.selection", sel, "must be six entries of 0 or 1")
     for key in ("q_init", "q_end"):
         q = getattr(s.trajectory, key)
         if len(q) != 6:
@@ -207,6 +431,108 @@ def validate(s: Scenario, where: str = "<scenario>") -> None:
                     f"[{Q_LOWER[i]:.6g}, {Q_UPPER[i]:.6g}]")
 
 
+# ---------------------------------------------------------------------------------------------------------
+# Entry points
+
+def scenario_from_raw(raw: dict, origin: dict | None = None, where: str = "<scenario>",
+                      overrides=None, override_label: str = "overrides") -> Scenario:
+    """A validated Scenario from a raw mapping, with ``overrides`` (dotted key -> value) applied on top.
+
+    ``overrides`` is a mapping or a list of (dotted key, value, label) triples; a label names the source
+    of the value in messages (``--set``, ``--duration``).
+    """
+    origin = dict(origin or {})
+    raw = _deepcopy(raw)
+    items = overrides.items() if isinstance(overrides, dict) else (overrides or [])
+    for item in items:
+        key, value, lab = (*item, override_label) if len(item) == 2 else item
+        _set_dotted(raw, key, value, lab, origin)
+
+    def label(key):
+        return _origin_of(origin, key, where)
+    scenario = _build(raw, Scenario, "", label)
+    validate(scenario, label)
+    return scenario
+
+
+def _deepcopy(x):
+    if isinstance(x, dict):
+        return {k: _deepcopy(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_deepcopy(v) for v in x]
+    return x
+
+
+def load_scenario(name_or_path: str, overrides=None) -> Scenario:
+    """Loads, layers and validates a scenario.
+
+    Args:
+        name_or_path: a package scenario name (``paper``) or a path (it has a ``/`` or ends in .yaml/.yml).
+        overrides: dotted key -> value applied last, e.g. ``{"sliding_mode.Lambda": 40, "seed": 3}``
+            (or a list of (key, value, label) triples).
+    Returns:
+        The Scenario.  Raises ScenarioError (one line: where, key, value, why) on any bad input.
+    """
+    if not isinstance(name_or_path, (str, Path)):
+        raise ScenarioError(f"{_fmt(name_or_path)}: must be a scenario name or a path")
+    path = resolve(str(name_or_path))
+    raw, origin = _layers(path)
+    return scenario_from_raw(raw, origin, str(path), overrides)
+
+
+def loads_scenario(text: str, where: str = "<string>", overrides=None) -> Scenario:
+    """A scenario from YAML text (a ``base`` path is taken relative to the working folder)."""
+    merged, origin = _layered(parse_yaml(text, where), where, None)
+    return scenario_from_raw(merged, origin, where, overrides)
+
+
+def parse_set(text: str) -> tuple[str, object]:
+    """``dotted.key=value`` of ``--set`` as (key, value), the value parsed as YAML."""
+    key, eq, value = text.partition("=")
+    if not eq or not key.strip():
+        raise ScenarioError(f"--set {text!r}: must be dotted.key=value, e.g. --set sliding_mode.Lambda=40")
+    return key.strip(), parse_yaml(value, f"--set {key.strip()}") if value.strip() else ""
+
+
 def dump_scenario(s: Scenario) -> str:
+    """The scenario as YAML with every field (what a report records as having run)."""
     return yaml_dump_typed(s)
 
+
+# --------------------------------------------------------------------------------------------------------
+# What a run will log, before it starts
+
+LOGGED_SIGNALS = 96     # scalar signals logged per run, an upper bound (tests hold it above the recipe's)
+BYTES_PER_SAMPLE = 8
+
+
+def log_estimate(s: Scenario, runs: int = 1) -> tuple[int, int]:
+    """(samples per run, bytes of every run's logs): samples x signals x 8 bytes x runs."""
+    samples = int(s.duration / s.time_step) + 2
+    return samples, samples * LOGGED_SIGNALS * BYTES_PER_SAMPLE * runs
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (MemAvailable on Linux), or None if unknown."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import os
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def check_memory(s: Scenario, runs: int, where: str, available: int | None = None) -> None:
+    """Refuses a run whose logs would take more than half of the available memory (copies need the rest)."""
+    samples, need = log_estimate(s, runs)
+    avail = available_memory() if available is None else available
+    if avail is not None and need > avail / 2:
+        raise ScenarioError(
+            f"{where}: duration = {s.duration:g} s at time_step = {s.time_step:g} s: the logs would take about "
+            f"{need / 1e9:.3g} GB ({samples:.3g} samples x {LOGGED_SIGNALS} signals x {BYTES_PER_SAMPLE} bytes x "
+            f"{runs} run{'s' if runs != 1 else ''}), more than half of the {avail / 1e9:.3g} GB available")

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import dataclasses
-import sys
 import time
 from dataclasses import dataclass, field
 
@@ -61,11 +60,12 @@ def _saturation_log(built, ctx):
     return None
 
 
-def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = False,
+def simulate(scenario: Scenario, controller: str = "ipsmc", progress=None,
              chunk: float = 0.5, duration: float | None = None, fast: bool = True) -> RunResult:
     """Runs ``controller`` on ``scenario`` (its full duration unless ``duration`` is given).
 
     ``fast`` picks the fast diagram (default) or the per-block reference one; they agree to rounding.
+    ``progress`` is None or a callable ``progress(controller, t, T)`` called as the run advances.
     """
     from heavyarm.diagrams.experiment.metrics import compute_metrics
     T = scenario.duration if duration is None else duration
@@ -87,14 +87,11 @@ def simulate(scenario: Scenario, controller: str = "ipsmc", progress: bool = Fal
         reason = _check(log["state"].FindLog(ctx).data().T[-int(chunk / scenario.time_step) - 1:],
                         _saturation_log(built, ctx), t)
         if progress:
-            bar = int(30 * t / T)
-            print(f"\r  {controller:<16}[{'#' * bar}{'.' * (30 - bar)}] {t:5.1f}/{T:.1f} s", end="", file=sys.stderr)
+            progress(controller, t, T)
         if reason:
             status = f"diverged: {reason} at t = {t:.1f} s"
             break
     wall = time.perf_counter() - start
-    if progress:
-        print(file=sys.stderr)
     series = built.series({name: lg.FindLog(ctx).data().T.copy() for name, lg in built.loggers.items()})
     times = built.loggers["state"].FindLog(ctx).sample_times().copy()
     result = RunResult(scenario.name, controller, times, series, wall, t / wall if wall > 0 else float("inf"), status)
