@@ -163,7 +163,7 @@ class _Loader(yaml.SafeLoader):
 
 class _DuplicateKey(yaml.YAMLError):
     def __init__(self, key: str, first: int, second: int):
-        super().__init__(f"{key}: duplicate key (lines {first} and {second})")
+        super().__init__(f"{_key(key)}: duplicate key (lines {first} and {second})")
 
 
 _Loader.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
@@ -262,6 +262,11 @@ def _fmt(value) -> str:
     return " ".join(_show.repr(value).split())
 
 
+def _key(key) -> str:
+    """A key as a message shows it: dotted names plain, anything else quoted on one line."""
+    return key if isinstance(key, str) and re.fullmatch(r"[\w.\[\]]{1,200}", key, re.ASCII) else _fmt(key)
+
+
 def _merge(dst: dict, src: dict, origin: dict, where: str, prefix: str = "") -> None:
     for key, value in src.items():
         full = f"{prefix}{key}"
@@ -305,13 +310,13 @@ def _layered(raw, where: str, folder: Path | None, seen: tuple = ()) -> tuple[di
 
 def _set_dotted(raw: dict, key, value, where: str, origin: dict) -> None:
     if not isinstance(key, str) or not key or any(not part for part in key.split(".")):
-        raise ScenarioError(f"{where}: {_fmt(key)}: must be a dotted key like sliding_mode.Lambda")
+        raise ScenarioError(f"{where}: {_key(key)}: must be a dotted key like sliding_mode.Lambda")
     schema, node, parts = Scenario, raw, key.split(".")
     for i, part in enumerate(parts):
         hints = typing.get_type_hints(schema) if dataclasses.is_dataclass(schema) else {}
         if part not in hints:
             known = ", ".join(hints) if hints else "none: it is not a group"
-            raise ScenarioError(f"{where}: {key} = {_fmt(value)}: unknown key {'.'.join(parts[:i + 1])} "
+            raise ScenarioError(f"{where}: {_key(key)} = {_fmt(value)}: unknown key {_key('.'.join(parts[:i + 1]))} "
                                 f"(known: {known})")
         schema = hints[part]
         if i < len(parts) - 1:
@@ -341,7 +346,7 @@ def _build(raw, schema, prefix: str, where):
     for key, value in raw.items():
         full = f"{prefix}{key}"
         if not isinstance(key, str) or key not in hints:
-            raise ScenarioError(f"{where(full)}: {_fmt(key) if not isinstance(key, str) else full} = {_fmt(value)}: "
+            raise ScenarioError(f"{where(full)}: {_key(full if isinstance(key, str) else key)} = {_fmt(value)}: "
                                 f"unknown key (known: {', '.join(hints)})")
         setattr(obj, key, _typed(value, hints[key], full, where))
     return obj
