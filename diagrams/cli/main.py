@@ -76,7 +76,7 @@ def failure(result) -> str | None:
     success = getattr(result, "success", None)
     if success is None:
         status = getattr(result, "status", "ok")
-        return None if status == "ok" else status
+        return None if status == "ok" else status.removeprefix("diverged: ")
     return None if success else (getattr(result, "message", "") or "diverged")
 
 
