@@ -71,6 +71,30 @@ def test_bad_files_give_one_line(tmp_path):
         assert msg.startswith(str(tmp_path / name) + ": ") and why in msg and "\n" not in msg, msg
 
 
+def test_aliases_that_loop_or_explode_are_refused_quickly():
+    import time
+    laughs = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
+        f"{chr(98 + i)}: &{chr(98 + i)} [{', '.join(['*' + chr(97 + i)] * 9)}]\n" for i in range(9))
+    start = time.perf_counter()
+    for text, why in [("base: paper\nsliding_mode: &x {laws: *x}\n", "refers to itself"),
+                      ("base: paper\nforce: &x {selection: [*x]}\n", "refers to itself"),
+                      (laughs, "more than 100000 values once its aliases are expanded"),
+                      ("duration: " + "[" * 5000, "nested too deeply")]:
+        with pytest.raises(ScenarioError, match=why):
+            loads_scenario(text)
+    assert time.perf_counter() - start < 5
+    s = loads_scenario("base: paper\nsliding_mode:\n  laws: &l {mu: 0.02, eps: 30.0}\n")   # an anchor is fine
+    assert s.sliding_mode.laws.mu == 0.02
+
+
+def test_overrides_of_the_wrong_shape_are_a_scenario_error():
+    for bad in ("seed=1", 5, [("seed",)], [1, 2]):
+        with pytest.raises(ScenarioError, match="must map dotted keys to values"):
+            load_scenario("paper", overrides=bad)
+    from pathlib import Path
+    assert load_scenario(Path(SCENARIO_DIR / "paper_tuned.yaml")).name == "paper_tuned"
+
+
 def test_a_name_is_a_package_scenario_and_a_path_needs_a_separator_or_suffix(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "paper").write_text("not: [valid")      # a stray file must not shadow the scenario

@@ -197,13 +197,32 @@ _Loader.add_constructor("tag:yaml.org,2002:float", _float)
 def parse_yaml(text: str, where: str):
     """The YAML value of ``text`` (1.2 core schema, duplicate keys refused); ScenarioError if it is not YAML."""
     try:
-        return yaml.load(text, Loader=_Loader)
+        return _bounded_copy(yaml.load(text, Loader=_Loader), [MAX_NODES], where)
     except _DuplicateKey as exc:
         raise ScenarioError(f"{where}: {exc}") from None
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
-    except (RecursionError, ValueError, OverflowError) as exc:
+    except ScenarioError:
+        raise
+    except RecursionError:
+        raise ScenarioError(f"{where}: a value refers to itself or is nested too deeply") from None
+    except (ValueError, OverflowError) as exc:
         raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split()) or type(exc).__name__}") from None
+
+
+MAX_NODES = 100_000     # values in one YAML document once its aliases are expanded (a scenario has ~60)
+
+
+def _bounded_copy(x, budget: list, where: str):
+    """A plain copy of a parsed document (aliases expanded), refused past ``budget`` values."""
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise ScenarioError(f"{where}: more than {MAX_NODES} values once its aliases are expanded")
+    if isinstance(x, dict):
+        return {k: _bounded_copy(v, budget, where) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_bounded_copy(v, budget, where) for v in x]
+    return x
 
 
 def _read(path: Path) -> str:
@@ -281,10 +300,14 @@ def _merge(dst: dict, src: dict, origin: dict, where: str, prefix: str = "") -> 
 
 def _layers(path: Path, seen: tuple = ()) -> tuple[dict, dict]:
     """The merged raw mapping of ``path`` and its bases, and the file each leaf came from."""
-    if len(seen) >= MAX_BASE_DEPTH or path.resolve() in seen:
+    try:
+        real = path.resolve()
+    except (OSError, RuntimeError) as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc}") from None
+    if len(seen) >= MAX_BASE_DEPTH or real in seen:
         raise ScenarioError(f"{path}: base = {path.stem!r}: the chain of bases loops or is deeper than "
                             f"{MAX_BASE_DEPTH}")
-    return _layered(parse_yaml(_read(path), str(path)), str(path), path.parent, seen + (path.resolve(),))
+    return _layered(parse_yaml(_read(path), str(path)), str(path), path.parent, seen + (real,))
 
 
 def _layered(raw, where: str, folder: Path | None, seen: tuple = ()) -> tuple[dict, dict]:
@@ -447,17 +470,33 @@ def scenario_from_raw(raw: dict, origin: dict | None = None, where: str = "<scen
     of the value in messages (``--set``, ``--duration``).
     """
     origin = dict(origin or {})
-    raw = _deepcopy(raw)
-    items = overrides.items() if isinstance(overrides, dict) else (overrides or [])
-    for item in items:
-        key, value, lab = (*item, override_label) if len(item) == 2 else item
+    try:
+        raw = _deepcopy(raw)
+    except RecursionError:
+        raise ScenarioError(f"{where}: a value refers to itself or is nested too deeply") from None
+    for key, value, lab in _override_items(overrides, override_label):
         _set_dotted(raw, key, value, lab, origin)
 
     def label(key):
         return _origin_of(origin, key, where)
-    scenario = _build(raw, Scenario, "", label)
+    try:
+        scenario = _build(raw, Scenario, "", label)
+    except RecursionError:
+        raise ScenarioError(f"{where}: a value refers to itself or is nested too deeply") from None
     validate(scenario, label)
     return scenario
+
+
+def _override_items(overrides, label: str) -> list[tuple]:
+    """(key, value, label) triples from a mapping or a list of pairs/triples."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, dict):
+        return [(k, v, label) for k, v in overrides.items()]
+    if isinstance(overrides, (list, tuple)) and all(isinstance(i, (list, tuple)) and len(i) in (2, 3)
+                                                      for i in overrides):
+        return [(i[0], i[1], i[2] if len(i) == 3 else label) for i in overrides]
+    raise ScenarioError(f"{label}: {_fmt(overrides)}: must map dotted keys to values")
 
 
 def _deepcopy(x):
@@ -480,14 +519,20 @@ def load_scenario(name_or_path: str, overrides=None) -> Scenario:
     """
     if not isinstance(name_or_path, (str, Path)):
         raise ScenarioError(f"{_fmt(name_or_path)}: must be a scenario name or a path")
-    path = resolve(str(name_or_path))
-    raw, origin = _layers(path)
+    path = name_or_path if isinstance(name_or_path, Path) else resolve(name_or_path)
+    try:
+        raw, origin = _layers(path)
+    except RecursionError:
+        raise ScenarioError(f"{path}: a value refers to itself or is nested too deeply") from None
     return scenario_from_raw(raw, origin, str(path), overrides)
 
 
 def loads_scenario(text: str, where: str = "<string>", overrides=None) -> Scenario:
     """A scenario from YAML text (a ``base`` path is taken relative to the working folder)."""
-    merged, origin = _layered(parse_yaml(text, where), where, None)
+    try:
+        merged, origin = _layered(parse_yaml(text, where), where, None)
+    except RecursionError:
+        raise ScenarioError(f"{where}: a value refers to itself or is nested too deeply") from None
     return scenario_from_raw(merged, origin, where, overrides)
 
 
