@@ -248,7 +248,7 @@ def test_report_writer_crash_mid_write_keeps_the_old_report(tmp_path, monkeypatc
     from heavyarm.diagrams import load_scenario, simulate
     from heavyarm.diagrams.experiment import report
     s = load_scenario("paper", overrides={"duration": 0.05})
-    results = {"computed_torque": simulate(s, "computed_torque")}
+    results = {"ipsmc": simulate(s, "ipsmc")}
     report.write_report(results, s, tmp_path / "r")
     before = snapshot(tmp_path / "r")
 

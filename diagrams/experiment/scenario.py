@@ -26,6 +26,7 @@ from heavyarm.systems.reaching_laws import ReachingLawParams
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 MAX_FILE_BYTES = 1_000_000      # a scenario is a few kB; anything this large is not one
 MAX_BASE_DEPTH = 8              # base: chains longer than this are refused (and catch cycles early)
+MAX_NODES = 100_000             # values in one YAML document once its aliases are expanded (a scenario has ~60)
 SLUG = re.compile(r"[A-Za-z0-9_.-]+")
 
 
@@ -208,9 +209,6 @@ def parse_yaml(text: str, where: str):
         raise ScenarioError(f"{where}: a value refers to itself or is nested too deeply") from None
     except (ValueError, OverflowError) as exc:
         raise ScenarioError(f"{where}: not valid YAML: {' '.join(str(exc).split()) or type(exc).__name__}") from None
-
-
-MAX_NODES = 100_000     # values in one YAML document once its aliases are expanded (a scenario has ~60)
 
 
 def _bounded_copy(x, budget: list, where: str):
