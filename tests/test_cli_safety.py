@@ -113,6 +113,9 @@ def test_a_report_is_replaced_and_a_crash_or_ctrl_c_leaves_the_old_one(tmp_path)
     assert p.returncode == 0, p.stderr
     assert (rep / MARKER).read_text().startswith("heavyarm report")
     assert "duration: 0.3" in (rep / "scenario.yaml").read_text()          # exactly what ran
+    claims = [line for line in (rep / "report.md").read_text().splitlines() if line.startswith(("| X error",
+                                                                                                "| Y error", "| Z error"))]
+    assert len(claims) == 3 and all("not evaluated" in line and "agrees" not in line for line in claims)
     assert oct(rep.stat().st_mode & 0o777) == oct(0o755)                    # the umask, not mkdtemp's 0700
     assert "\r" not in p.stderr and "Meshcat listening" not in p.stderr + p.stdout
     assert [l.split()[0] for l in p.stderr.splitlines() if "simulated in" in l] == ["ipsmc"]
@@ -170,12 +173,17 @@ def test_ctrl_c_during_the_simulations_exits_130_and_writes_nothing(tmp_path):
     assert "Traceback" not in err and list(tmp_path.iterdir()) == []
 
 
-def test_a_diverged_run_exits_3_and_says_why(tmp_path):
+def test_a_diverged_run_exits_3_says_why_and_still_writes_the_report(tmp_path):
     p = cli("run", "paper_si_literal", "--duration", "2", cwd=tmp_path)
     assert p.returncode == 3, p.stderr
     reason = [line for line in p.stderr.splitlines() if line.startswith("heavyarm: ipsmc diverged: ")]
     assert len(reason) == 1 and " at t = " in reason[0] and "diverged: diverged" not in reason[0]
     assert "DIVERGED" in p.stdout
+    p = cli("compare", "paper_si_literal", "--controllers", "ipsmc", "--duration", "2", cwd=tmp_path)
+    assert p.returncode == 3, p.stderr
+    md = (tmp_path / "reports" / "paper_si_literal" / "report.md").read_text()
+    why = reason[0].split("diverged: ", 1)[1]
+    assert "## Runs that diverged" in md and why in md
 
 
 def test_help_documents_the_exit_codes():
@@ -314,3 +322,14 @@ def test_temporaries_are_ignored_by_git(tmp_path):
     name = f".paper{TMP_TAG}12345-abcd1234"
     for path in (name, f"reports/{name}"):
         assert subprocess.run(["git", "check-ignore", "--no-index", "-q", path], cwd=ROOT).returncode == 0, path
+
+
+def test_a_stale_playback_temporary_is_removed_and_a_look_alike_kept(tmp_path):
+    ours = tmp_path / f".p.html{TMP_TAG}999999999-aaaa"
+    ours.write_text(output.mark_html("<html><head></head></html>"))
+    theirs = tmp_path / f".p.html{TMP_TAG}999999999-bbbb"
+    theirs.write_text("someone else's file")
+    running = tmp_path / f".p.html{TMP_TAG}{os.getpid()}-cccc"     # a live process's temporary
+    running.write_text(output.mark_html("<html><head></head></html>"))
+    output.write_html(tmp_path / "p.html", "<html><head></head></html>")
+    assert sorted(os.listdir(tmp_path)) == sorted(["p.html", theirs.name, running.name])
