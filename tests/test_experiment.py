@@ -96,7 +96,7 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, text, needle):
 
 def test_divergence_is_reported():
     r = simulate(load_scenario("paper_si_literal"), "ipsmc", duration=2.0)
-    assert not r.success and r.message.startswith("diverged:") and r.metrics.message == r.message
+    assert not r.success and " at t = " in r.message and r.metrics.message == r.message
     assert r.t[-1] < 2.0        # the monitor stopped the run
 
 

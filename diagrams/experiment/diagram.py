@@ -24,3 +24,28 @@ def render(dot_text: str, fmt: str = "svg") -> bytes | None:
         return None
     return subprocess.run([dot, f"-T{fmt}"], input=dot_text.encode(), capture_output=True, check=True,
                           timeout=60).stdout
+
+
+def write_diagram(scenario, controller: str, base: Path) -> list[Path]:
+    """Writes ``base``.dot and, where graphviz is installed, ``base``.svg, each through a temporary
+    sibling, and each refusing to replace a file heavyarm did not write (``output.write_file``).
+
+    Args:
+        scenario: the scenario; controller: a name of ``recipe.figure5.CONTROLLERS``; base: the path
+            without suffix.
+    Returns:
+        The paths written.
+    """
+    from heavyarm.diagrams.experiment.output import HTML_MARKER, check_file, write_file
+    base = Path(base)
+    paths = [base.with_name(base.name + ".dot"), base.with_name(base.name + ".svg")]
+    for p in paths:
+        check_file(p)                    # before any work: refuse a foreign file at either path
+    text = diagram_graphviz(scenario, controller)
+    written = [write_file(paths[0], f"// {HTML_MARKER}\n{text}")]
+    svg = render(text, "svg")
+    if svg is not None:
+        head, sep, rest = svg.decode().partition("?>")
+        svg_text = f"{head}{sep}\n<!-- {HTML_MARKER} -->{rest}" if sep else f"<!-- {HTML_MARKER} -->{svg.decode()}"
+        written.append(write_file(paths[1], svg_text))
+    return written

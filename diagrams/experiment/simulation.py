@@ -51,7 +51,7 @@ class _Monitor:
         return EventStatus.Succeeded()
 
     def _stop(self, t, why):
-        self.reason = f"diverged: {why} at t = {t:.3f} s"
+        self.reason = f"{why} at t = {t:.3f} s"
         return EventStatus.ReachedTermination(None, self.reason)
 
 

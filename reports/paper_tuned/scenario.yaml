@@ -1,11 +1,7 @@
 name: paper_tuned
 description: 'The documented preset beside `paper`: identical except Lambda = 40 (ERRATA
   E5: "A = 40" read as a mis-typeset Lambda), because Lambda = 1e-4 leaves the position
-  error uncorrected (time constant 1e4 s).  Same value for every controller.  Section
-  4: quintic joint plan from q_init to q_end over 8 s (E4), then hold; 4000 N payload;
-  f_dis on every joint, its 3-vector on joints 1-3 (E6); f_v = 0.1, f_s = 0.5; the
-  paper''s impedance and IPSMC parameters, Lambda = 1e-4 (E5), eq. 24 as printed (reaching
-  term in newtons); the impedance parameters in the paper''s N-mm-s units.'
+  error uncorrected (time constant 1e4 s).  Same value for every controller.'
 duration: 10.0
 time_step: 0.001
 seed: 0
