@@ -16,9 +16,9 @@ PAYLOAD_BODY = "payload"
 PAYLOAD_WELD = "payload_weld"
 
 
-def urdf_text(payload_mass: float | None = None) -> str:
-    """The arm's URDF, with the payload's mass [kg] (and inertia, scaled alike) replaced when given."""
-    text = URDF.read_text()
+def urdf_text(payload_mass: float | None = None, path: Path = URDF) -> str:
+    """The arm's URDF (``path``), with the payload's mass [kg] (and inertia, scaled alike) replaced when given."""
+    text = Path(path).read_text()
     if payload_mass is None:
         return text
     start = text.index('<link name="payload">')
@@ -31,17 +31,18 @@ def urdf_text(payload_mass: float | None = None) -> str:
     return text[:start] + block + text[end:]
 
 
-def add_arm(plant: MultibodyPlant, payload_mass: float | None = None):
+def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, path: Path = URDF):
     """Parses the arm into ``plant``, welds its base to the world and makes home the default position.
 
     Drake's zero would put q2 outside its range, so every joint's default is the paper's home
     q = [0, pi, -pi/2, 0.42, 10.16485, -pi/2].  ``payload_mass`` [kg] replaces the URDF's payload
-    mass (a controller's belief about the load; 0 leaves the load out).  Returns the model instance.
+    mass (a controller's belief about the load; 0 leaves the load out).  ``path``: the URDF (the
+    flexible boom's, ``boom.add_flexible_arm``).  Returns the model instance.
     """
     if payload_mass is None:
-        (model,) = Parser(plant).AddModels(str(URDF))
+        (model,) = Parser(plant).AddModels(str(path))
     else:
-        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass), "urdf")
+        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass, path), "urdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model))
     for name, q0 in zip(JOINT_NAMES, Q_HOME):
         plant.GetJointByName(name, model).set_default_positions([q0])
@@ -49,11 +50,13 @@ def add_arm(plant: MultibodyPlant, payload_mass: float | None = None):
 
 
 def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP,
-               payload_mass: float | None = None):
+               payload_mass: float | None = None, boom=None):
     """Adds the arm and its payload to ``builder`` (a new one when None).
 
     ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.  ``payload_mass`` [kg]
-    is the simulated payload (None: the URDF's 407.7 kg, 4000 N).
+    is the simulated payload (None: the URDF's 407.7 kg, 4000 N).  ``boom``: a
+    ``boom.BoomConfig``; None or model "rigid" is the rigid arm, "flexible" adds the bending hinges
+    (the plant's state then has ``boom.num_extra_states`` more entries).
     Returns (builder, plant, scene_graph); the plant is finalized.
     """
     builder = builder or DiagramBuilder()
@@ -61,7 +64,11 @@ def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT
     if time_step > 0:
         config.discrete_contact_approximation = "sap"
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    add_arm(plant, payload_mass)
+    if boom is not None and boom.model != "rigid":
+        from heavyarm.diagrams.recipe.boom import add_flexible_arm   # boom.py builds on this module
+        add_flexible_arm(plant, payload_mass, boom)
+    else:
+        add_arm(plant, payload_mass)
     plant.Finalize()
     return builder, plant, scene_graph
 
