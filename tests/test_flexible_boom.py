@@ -114,13 +114,18 @@ def model_modes(plant, q):
     return {plane: next(m for m in modes if m.plane == plane) for plane in ("vertical", "horizontal")}
 
 
-def test_sag_at_full_extension_matches_the_cantilever(flexible):
-    q = telescope(1.0)
-    drop = model_sag(flexible, q)
+@pytest.mark.parametrize("name", ["half", "full"])
+def test_sag_matches_the_cantilever(flexible, name):
+    """Retracted, the model sags 18 % less than the beam (docs/flexible_boom.md: the inner stages,
+    rigid bodies clamped at the mouth hinges, hang back into the base boom); from half stroke on the
+    overlaps are short and it agrees."""
+    from heavyarm.diagrams.recipe.boom import BoomConfig
+    q = telescope(EXTENSIONS[name])
+    drop = model_sag(flexible, q, BoomConfig())
     estimate = sag_estimate(q)
     assert abs(drop[2] - estimate) < SAG_TOL * estimate
     assert abs(drop[0]) < 1e-3 * drop[2]       # gravity bends it in the vertical plane only
-    # the payload is in it: the estimate without it is 20 % lower, outside the tolerance
+    # the payload is in it: without it the estimate is 24 % (full) lower, outside the tolerance
     assert abs(drop[2] - sag_estimate(q, TIP[:2])) > SAG_TOL * sag_estimate(q, TIP[:2])
 
 
@@ -136,7 +141,7 @@ def test_first_bending_frequencies_match_rayleigh(flexible, name):
 
 def test_second_moments_are_the_thin_walled_tubes():
     from heavyarm.diagrams.recipe.boom import second_moment
-    for b, t, by_hand in ((0.7, 0.012, 2.6058e-3), (0.6, 0.010, 1.3703e-3), (0.5, 0.008, 6.350e-4)):
+    for b, t, by_hand in ((0.7, 0.012, 2.6061e-3), (0.6, 0.010, 1.3696e-3), (0.5, 0.008, 6.3533e-4)):
         assert abs(second_moment(b, t) - by_hand) < 1e-3 * by_hand                # (b^4 - (b - 2t)^4) / 12
         assert abs(second_moment(b, t) - 2 / 3 * (b - t) ** 3 * t) < 1e-3 * by_hand  # centreline formula
 
@@ -225,6 +230,28 @@ def test_a_run_from_the_static_equilibrium_does_not_drop():
     assert np.linalg.norm(tool.CalcPoseInWorld(pc).translation() - start) < 1e-4
 
 
+@pytest.mark.parametrize("sizing", [0.0, 1.0])
+def test_the_discrete_plant_settles_back_to_the_equilibrium(sizing):
+    """Released from half its static bending, retracted, the 1 ms SAP plant swings back towards the
+    equilibrium and stays bounded, with the stiffest springs (sized retracted: the 0.1 m stub's
+    220 Hz local mode) and the default ones."""
+    from pydrake.systems.analysis import Simulator
+
+    from heavyarm.diagrams.recipe import boom as B
+    builder, plant, _ = B.make_flexible_plant(time_step=1e-3, boom=B.BoomConfig(sizing_extension=sizing))
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    pc = plant.GetMyMutableContextFromRoot(ctx)
+    theta = B.set_static_equilibrium(plant, pc, telescope(0.0))
+    plant.get_actuation_input_port().FixValue(pc, B.holding_actuation(plant, pc))
+    dofs = [j.position_start() for j in B.bending_joints(plant)][0::2]
+    x = plant.GetPositions(pc)
+    x[dofs] = 0.5 * theta[0::2]
+    plant.SetPositions(pc, x)
+    Simulator(diagram, ctx).AdvanceTo(1.0)     # 4 to 5 periods of the first mode, zeta = 2 to 6 %
+    assert np.all(np.abs(plant.GetPositions(pc)[dofs] / theta[0::2] - 1) < 0.1)
+
+
 @pytest.mark.parametrize("key, value", [("model", "elastic"), ("damping_ratio", -0.01),
                                         ("damping_ratio", float("nan")), ("youngs_modulus", 0.0),
                                         ("sizing_extension", 1.5)])
@@ -237,22 +264,27 @@ def test_boom_config_rejects_bad_values(key, value):
 
 
 def table():
-    """The rows of docs/flexible_boom.md."""
-    from heavyarm.diagrams.recipe.boom import BoomConfig, make_flexible_plant
+    """The rows of docs/flexible_boom.md: the model with its springs sized at each extension, and with
+    the default ones (sized at full extension), against the estimates."""
+    from heavyarm.diagrams.recipe.boom import BoomConfig, bending_modes, make_flexible_plant
     plant = make_flexible_plant(time_step=0.0, boom=BoomConfig())[1]
-    lines = ["| extension | q4, q5 [m] | quantity | model | estimate | model / estimate |", "|---|---|---|---|---|---|"]
+    lines = ["| extension (q4, q5 [m]) | quantity | estimate | model, sized there | ratio | model, default springs | ratio |",
+             "|---|---|---|---|---|---|---|"]
     for name, e in EXTENSIONS.items():
         q = telescope(e)
-        sag, est = model_sag(plant, q, BoomConfig())[2], sag_estimate(q)
-        lines.append(f"| {name} | {q[3]:.2f}, {q[4]:.2f} | tool sag [mm] | {1e3 * sag:.1f} | {1e3 * est:.1f} | "
-                     f"{sag / est:.3f} |")
+        rows = [("tool sag [mm]", 1e3 * sag_estimate(q), 1e3 * model_sag(plant, q, BoomConfig())[2],
+                 1e3 * model_sag(plant, q)[2])]
+        default = bending_modes(plant, q)
         for plane, mode in model_modes(plant, q).items():
-            f0 = rayleigh_frequency(q, plane)
-            lines.append(f"| {name} | | first {plane} bending [Hz] | {mode.frequency:.3f} | {f0:.3f} | "
-                         f"{mode.frequency / f0:.3f} |")
+            rows.append((f"first {plane} bending [Hz]", rayleigh_frequency(q, plane), mode.frequency,
+                         next(m for m in default if m.plane == plane).frequency))
+        for i, (what, est, sized, dflt) in enumerate(rows):
+            where = f"{name} ({q[3]:.2f}, {q[4]:.2f})" if i == 0 else ""
+            fmt = ".1f" if "sag" in what else ".3f"
+            lines.append(f"| {where} | {what} | {est:{fmt}} | {sized:{fmt}} | {sized / est:.3f} | {dflt:{fmt}} | "
+                         f"{dflt / est:.3f} |")
     return "\n".join(lines)
 
 
 if __name__ == "__main__":
-    sys.path.insert(0, str(ROOT / "tests"))
     print(table())

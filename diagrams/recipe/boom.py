@@ -24,7 +24,8 @@ The exposed lengths change with the extension while a RevoluteSpring's stiffness
 run (a context parameter).  ``BoomConfig.sizing_extension`` says where the springs are sized: by
 default at full extension, where the paper sees the boom vibrate (section 4, "after 4 s ... more than
 half of the measuring range"), so a run that extends the boom is right where the vibration is and
-too soft when retracted (-17 % first frequency there; the table in docs/flexible_boom.md).
+too soft when retracted (first frequency 11 % under the beam estimate there, 8 % at half stroke;
+the table in docs/flexible_boom.md).
 ``size_springs`` re-sizes them in a context for another extension (the first mode then matches at
 that extension; what the frequency checks use).
 """
@@ -46,9 +47,10 @@ MODELS = ("rigid", "flexible")
 HINGES = tuple(h[0] for h in BEND_HINGES)            # bend1 .. bend4, root to tip
 PLANES = tuple(plane for plane, _ in BEND_AXES)      # vertical (about the luff axis), horizontal (slew axis)
 BASE_HALVES = ((0.0, 4.0), (4.0, BASE_BOOM_SPAN[1]))  # m: what bend1 and bend2 stand for (hinges at the middles)
-MIN_EXPOSED = 0.1      # m: a stage hinge is never stiffer than a 0.1 m stub (retracted, stage 1 has none out);
-                       # its local mode then stays near 40 Hz, 1/25 of the 1 kHz step, and it carries < 1 %
-                       # of the tip compliance
+MIN_EXPOSED = 0.1      # m: a stage hinge is never stiffer than a 0.1 m stub (retracted, stage 1 has none out,
+                       # and its exact stiffness would be infinite); sized there, its local mode is at 220 Hz,
+                       # damped at 90 % by the stiffness-proportional damping and stable at the 1 ms step,
+                       # and it carries under 1 % of the tip compliance
 
 
 @dataclass
@@ -179,8 +181,7 @@ def set_static_equilibrium(plant: MultibodyPlant, context, q=None, tol: float = 
 
     A run should start there: from zero bending the boom would drop by its sag (centimetres at full
     extension) and ring at its first frequency before the controllers do anything.  Newton on the
-    hinge torques, k theta = tau_gravity(theta); gravity's stiffness is under 1e-3 of the springs', so
-    it converges in a few steps.  Returns the bending angles [rad] (bending_joints order).
+    hinge torques, k theta = tau_gravity(theta); it converges in a few steps (gravity's stiffness is under 1e-4 of the springs': docs).  Returns the bending angles [rad] (bending_joints order).
     """
     joints = bending_joints(plant)
     if q is not None:
@@ -218,6 +219,15 @@ def size_springs(plant: MultibodyPlant, context, q, boom: BoomConfig) -> None:
     omega1 = 2 * np.pi * bending_modes(plant, q, context)[0].frequency
     for spring in springs:
         spring.joint().SetDamping(context, 2 * boom.damping_ratio / omega1 * spring.GetStiffness(context))
+
+
+def exaggerate_bending(plant: MultibodyPlant, positions, scale: float) -> np.ndarray:
+    """The plant's ``positions`` with every bending angle times ``scale`` (for a playback that shows
+    centimetres of sag on a 22 m boom; the report must state the scale)."""
+    positions = np.array(positions, dtype=float)
+    dofs = [j.position_start() for j in bending_joints(plant)]
+    positions[dofs] *= scale
+    return positions
 
 
 def _springs(plant):
