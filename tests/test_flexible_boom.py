@@ -252,6 +252,17 @@ def test_the_discrete_plant_settles_back_to_the_equilibrium(sizing):
     assert np.all(np.abs(plant.GetPositions(pc)[dofs] / theta[0::2] - 1) < 0.1)
 
 
+def test_boom_config_loads_from_yaml():
+    """The scenario's plant.boom section: typed YAML, unknown keys rejected."""
+    from pydrake.common.yaml import yaml_load_typed
+
+    from heavyarm.diagrams.recipe.boom import BoomConfig
+    boom = yaml_load_typed(schema=BoomConfig, data="model: flexible\ndamping_ratio: 0.03\n")
+    assert boom == BoomConfig(model="flexible", damping_ratio=0.03)
+    with pytest.raises(RuntimeError, match="stiffness"):
+        yaml_load_typed(schema=BoomConfig, data="stiffness: 1.0\n")
+
+
 @pytest.mark.parametrize("key, value", [("model", "elastic"), ("damping_ratio", -0.01),
                                         ("damping_ratio", float("nan")), ("youngs_modulus", 0.0),
                                         ("sizing_extension", 1.5)])

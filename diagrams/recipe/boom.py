@@ -22,14 +22,13 @@ axis, ``q45 = q4 + q5`` the flange's):
 
 The exposed lengths change with the extension while a RevoluteSpring's stiffness is one number per
 run (a context parameter).  ``BoomConfig.sizing_extension`` says where the springs are sized: by
-default at full extension, where the paper sees the boom vibrate (section 4, "after 4 s ... more than
-half of the measuring range"), so a run that extends the boom is right where the vibration is and
+default at full extension, where the paper sees the boom vibrate (section 4: after 4 s, "when the
+extension of the two-stage telescopic arm ... begins to exceed half of the measuring range"), so a run that extends the boom is right where the vibration is and
 too soft when retracted (first frequency 11 % under the beam estimate there, 8 % at half stroke;
 the table in docs/flexible_boom.md).
 ``size_springs`` re-sizes them in a context for another extension (the first mode then matches at
 that extension; what the frequency checks use).
 """
-from __future__ import annotations
 
 import math
 from dataclasses import dataclass
@@ -251,9 +250,10 @@ def bending_modes(plant: MultibodyPlant, q, context=None) -> list:
     the holding actuation fixed, gives A = [[0, I], [-M^-1 K, -M^-1 C]] (q and v align: every joint
     has one degree of freedom); locking the actuated joints keeps the bending rows and columns of
     K = -M A21 and C = -M A22, and the eigenvalues of [[0, I], [-Mb^-1 Kb, -Mb^-1 Cb]] are the modes.
-    ``context``: the plant's (for springs re-sized by ``size_springs``), else a default one.
+    ``context``: the plant's (for springs re-sized by ``size_springs``; it is not changed, a copy is
+    set to the equilibrium), else a default one.
     """
-    context = context or plant.CreateDefaultContext()
+    context = context.Clone() if context is not None else plant.CreateDefaultContext()
     set_static_equilibrium(plant, context, q)
     port = plant.get_actuation_input_port()
     port.FixValue(context, holding_actuation(plant, context))
