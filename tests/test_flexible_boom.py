@@ -198,6 +198,29 @@ def test_the_plant_keeps_the_actuators_weld_and_sensor(flexible):
     assert np.array_equal(B.actuated_force_scatter(flexible).T @ np.arange(14.0), (S @ x)[6:] - 14)
 
 
+def test_measured_state_and_actuated_forces_in_a_diagram():
+    """The two MatrixGains the recipe wires: the controllers' [q, v], and the joint forces that
+    reach the actuated joints (a friction torque on q2 must not bend the boom)."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from heavyarm.diagrams.recipe import boom as B
+    builder, plant, _ = B.make_flexible_plant(DiagramBuilder(), time_step=0.0)
+    measured = B.add_measured_state(builder, plant)
+    builder.ExportOutput(measured, "measured_state")
+    tau = np.array([0.0, 1e4, 0.0, 0.0, 0.0, 0.0])
+    builder.Connect(builder.AddSystem(ConstantVectorSource(tau)).get_output_port(), B.add_actuated_forces(builder, plant))
+    diagram = builder.Build()
+    ctx = diagram.CreateDefaultContext()
+    pc = plant.GetMyMutableContextFromRoot(ctx)
+    q = telescope(0.5)
+    B.set_static_equilibrium(plant, pc, q)
+    plant.get_actuation_input_port().FixValue(pc, B.holding_actuation(plant, pc))
+    assert np.allclose(diagram.GetOutputPort("measured_state").Eval(ctx), np.concatenate([q, np.zeros(6)]))
+    generalized = plant.get_applied_generalized_force_input_port().Eval(pc)
+    assert generalized[plant.GetJointByName("q2_luff").velocity_start()] == 1e4 and generalized.sum() == 1e4
+
+
 def test_rigid_default_is_unchanged():
     from heavyarm.diagrams.recipe import boom as B
     from heavyarm.diagrams.recipe.plant import make_plant

@@ -137,9 +137,9 @@ def make_flexible_plant(builder=None, time_step: float | None = None, payload_ma
                         boom: BoomConfig | None = None):
     """``plant.make_plant`` with the flexible boom (``boom.model`` is taken as "flexible").
 
-    Returns (builder, plant, scene_graph); the plant is finalized.  Its state is [q (6 actuated, in
-    JOINT_NAMES order, the paper's q), bending angles ...] in Drake's order: use
-    ``actuated_state_selector`` for what the controllers measure.
+    Returns (builder, plant, scene_graph); the plant is finalized.  Its state is Drake's [positions,
+    velocities] in tree order (the bending joints sit between q3 and q4 and between q4 and q5): use
+    ``actuated_state_selector`` or ``add_measured_state`` for what the controllers measure.
     """
     from dataclasses import replace
 
@@ -167,6 +167,26 @@ def actuated_force_scatter(plant: MultibodyPlant) -> np.ndarray:
     """B (num_velocities x 6): a generalized force on the six actuated joints into the plant's
     applied_generalized_force (the friction and disturbance of section 4 act on those joints)."""
     return actuated_state_selector(plant)[6:, plant.num_positions():].T
+
+
+def add_measured_state(builder, plant: MultibodyPlant, name: str = "measured_state"):
+    """A C++ MatrixGain from the plant's state to [q (6), v (6)] of the actuated joints, the state the
+    controllers, sensors and loggers of the rigid recipe read.  Returns its output port."""
+    from pydrake.systems.primitives import MatrixGain
+    gain = builder.AddSystem(MatrixGain(actuated_state_selector(plant)))
+    gain.set_name(name)
+    builder.Connect(plant.get_state_output_port(), gain.get_input_port())
+    return gain.get_output_port()
+
+
+def add_actuated_forces(builder, plant: MultibodyPlant, name: str = "actuated_forces"):
+    """A C++ MatrixGain from six generalized forces on the actuated joints (the recipe's friction and
+    disturbance) into the plant's applied_generalized_force.  Returns its input port."""
+    from pydrake.systems.primitives import MatrixGain
+    gain = builder.AddSystem(MatrixGain(actuated_force_scatter(plant)))
+    gain.set_name(name)
+    builder.Connect(gain.get_output_port(), plant.get_applied_generalized_force_input_port())
+    return gain.get_input_port()
 
 
 def num_extra_states(plant: MultibodyPlant) -> int:
