@@ -187,6 +187,8 @@ def test_the_plant_keeps_the_actuators_weld_and_sensor(flexible):
     from heavyarm.systems.sensors import ForceSensor
     assert [flexible.get_joint_actuator(i).joint().name() for i in flexible.GetJointActuatorIndices()] == list(JOINT_NAMES)
     ForceSensor(flexible)                       # checks the payload weld is at the tool frame
+    for body in ("slew_head", "base_boom_mid", "base_boom_tip", "boom_stage1", "boom_stage2", "wrist"):
+        assert flexible.GetVisualGeometriesForBody(flexible.GetBodyByName(body))   # each segment drawn
     assert B.num_extra_states(flexible) == 16 and flexible.num_multibody_states() == 28
     S = B.actuated_state_selector(flexible)
     x = np.arange(28.0)
