@@ -73,10 +73,10 @@ def _scale_link(text: str, link: str, mass: float | None = None, ratio: float | 
     return text[:start] + block + text[end:]
 
 
-def urdf_text(payload_mass: float | None = None, link_scales=None) -> str:
-    """The arm's URDF, with the payload's mass [kg] (and inertia, scaled alike) replaced when given,
-    and each moving link's mass and inertia multiplied by ``link_scales`` (MOVING_LINKS order)."""
-    text = URDF.read_text()
+def urdf_text(payload_mass: float | None = None, link_scales=None, path: Path = URDF) -> str:
+    """The arm's URDF (``path``), with the payload's mass [kg] (and inertia, scaled alike) replaced when
+    given, and each moving link's mass and inertia multiplied by ``link_scales`` (MOVING_LINKS order)."""
+    text = Path(path).read_text()
     if payload_mass is not None:
         text = _scale_link(text, "payload", mass=payload_mass)
     if link_scales is not None:
@@ -86,18 +86,18 @@ def urdf_text(payload_mass: float | None = None, link_scales=None) -> str:
     return text
 
 
-def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, link_scales=None):
+def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, link_scales=None, path: Path = URDF):
     """Parses the arm into ``plant``, welds its base to the world and makes home the default position.
 
     Drake's zero would put q2 outside its range, so every joint's default is the paper's home
     q = [0, pi, -pi/2, 0.42, 10.16485, -pi/2].  ``payload_mass`` [kg] replaces the URDF's payload
-    mass (0 leaves the load out); ``link_scales`` multiplies each moving link's mass and inertia.
-    Returns the model instance.
+    mass (0 leaves the load out); ``link_scales`` multiplies each moving link's mass and inertia;
+    ``path``: the URDF (the flexible boom's, ``boom.add_flexible_arm``).  Returns the model instance.
     """
     if payload_mass is None and link_scales is None:
-        (model,) = Parser(plant).AddModels(str(URDF))
+        (model,) = Parser(plant).AddModels(str(path))
     else:
-        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass, link_scales), "urdf")
+        (model,) = Parser(plant).AddModelsFromString(urdf_text(payload_mass, link_scales, path), "urdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model))
     for name, q0 in zip(JOINT_NAMES, Q_HOME):
         plant.GetJointByName(name, model).set_default_positions([q0])
@@ -105,12 +105,14 @@ def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, link_scale
 
 
 def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP,
-               payload_mass: float | None = None, link_scales=None):
+               payload_mass: float | None = None, link_scales=None, boom=None):
     """Adds the arm and its payload to ``builder`` (a new one when None).
 
     ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.  ``payload_mass`` [kg]
     is the simulated payload (None: the URDF's 407.7 kg, 4000 N); ``link_scales`` multiplies each
-    moving link's mass and inertia (MOVING_LINKS order).
+    moving link's mass and inertia (MOVING_LINKS order; rigid arm only).  ``boom``: a
+    ``boom.BoomConfig``; None or model "rigid" is the rigid arm, "flexible" adds the bending hinges
+    (the plant's state then has ``boom.num_extra_states`` more entries).
     Returns (builder, plant, scene_graph); the plant is finalized.
     """
     builder = builder or DiagramBuilder()
@@ -118,7 +120,13 @@ def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT
     if time_step > 0:
         config.discrete_contact_approximation = "sap"
     plant, scene_graph = AddMultibodyPlant(config, builder)
-    add_arm(plant, payload_mass, link_scales)
+    if boom is not None and boom.model != "rigid":
+        from heavyarm.diagrams.recipe.boom import add_flexible_arm   # boom.py builds on this module
+        if link_scales is not None and any(k != 1.0 for k in link_scales):
+            raise ValueError("link mass scales are not implemented for the flexible boom")
+        add_flexible_arm(plant, payload_mass, boom)
+    else:
+        add_arm(plant, payload_mass, link_scales)
     plant.Finalize()
     return builder, plant, scene_graph
 
