@@ -55,7 +55,13 @@ CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be 
     "force.selection": lambda v: [1.0] * 6,
     "force.mixing": lambda v: "literal",
     "seed": lambda v: v + 1,
+    "plant.boom.model": lambda v: "flexible",
+    "plant.link_mass_scales": lambda v: [1.0, 1.0, 1.0, 1.3, 1.0, 1.0],
+    "controller_model.link_mass_scales": lambda v: [1.0, 1.0, 1.0, 1.3, 1.0, 1.0],
+    "plant.boom.sizing_extension": lambda v: 0.5,
+    "plant.boom.damping_ratio": lambda v: 0.2,
 }
+FLEXIBLE_ONLY = ("plant.boom.damping_ratio", "plant.boom.youngs_modulus", "plant.boom.sizing_extension")
 
 
 def _changed(key, value):
@@ -94,11 +100,13 @@ def _baseline(controller):
 
 @pytest.mark.parametrize("key", KEYS)
 def test_changing_the_field_changes_the_run(key):
-    value = dict(_leaves(BASE))[key]
-    changed = _set(BASE, key, _changed(key, value))
-    assert changed != BASE
+    base = _set(BASE, "plant.boom.model", "flexible") if key in FLEXIBLE_ONLY else BASE   # inert when rigid
+    value = dict(_leaves(base))[key]
+    changed = _set(base, key, _changed(key, value))
+    assert changed != base
     for controller in CONTROLLERS:
-        if _differs(_baseline(controller), simulate(changed, controller)):
+        before = _baseline(controller) if base is BASE else simulate(base, controller)
+        if _differs(before, simulate(changed, controller)):
             return
     pytest.fail(f"{key}: {value!r} -> {_changed(key, value)!r} changed no controller's run: a dead field")
 

@@ -17,10 +17,10 @@ PAPER = load_scenario("paper")
 
 def test_scenarios_load_and_paper_values():
     s = PAPER
-    assert s.duration == 10.0 and s.payload_weight == 4000.0
+    assert s.duration == 10.0 and s.plant.payload_weight == s.controller_model.payload_weight == 4000.0
     p = s.sliding_mode.laws
     assert (p.eps, p.alpha1, p.alpha2, p.mu, p.phi, p.k1, p.k2, p.beta1, p.beta2) == (35, .25, .5, .01, .1, 5, 5, 3, 2)
-    assert s.sliding_mode.Lambda == 1e-4 and (s.friction.f_v, s.friction.f_s) == (0.1, 0.5)
+    assert s.sliding_mode.Lambda == 1e-4 and (s.plant.f_v, s.plant.f_s) == (0.1, 0.5)
     for name in ("paper_tuned", "paper_cubic", "paper_si_literal"):
         load_scenario(name)
     assert load_scenario(str(SCENARIO_DIR / "paper.yaml")) == s
@@ -53,7 +53,7 @@ def test_same_seed_same_result():
 
 def test_computed_torque_tracks_plan_without_disturbance():
     s = dataclasses.replace(PAPER, disturbance=dataclasses.replace(PAPER.disturbance, enabled=False),
-                            friction=dataclasses.replace(PAPER.friction, f_v=0.0, f_s=0.0))
+                            plant=dataclasses.replace(PAPER.plant, f_v=0.0, f_s=0.0))
     r = simulate(s, "computed_torque", duration=3.0)
     assert r.success and r.message == "finished"
     for ax in "xyz":

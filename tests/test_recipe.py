@@ -63,10 +63,11 @@ def test_force_loop_and_mixer_parts_equal_eqs_25_and_26():
 @pytest.mark.parametrize("enabled", [True, False])
 def test_disturbance_part_equals_the_numpy_disturbance_and_friction(enabled):
     p = DisturbanceParams(enabled=enabled)
-    fr = PAPER.friction
+    fr = PAPER.plant
     b = DiagramBuilder()
-    plant, _ = parts.add_plant(b, 1e-3)
-    parts.add_disturbance(b, p, fr, 0, 1.0, 1e-3, plant)
+    arm = parts.add_plant(b, 1e-3, parts.PlantConfig())
+    plant = arm.plant
+    parts.add_disturbance(b, p, fr, 0, 1.0, 1e-3, arm.state, arm.applied)
     d = b.Build()
     port = plant.get_applied_generalized_force_input_port()
     rng = np.random.default_rng(4)
@@ -117,5 +118,49 @@ def test_every_controller_logs_the_same_named_signals(controller):
 
 def test_payload_weight_reaches_the_plant():
     for weight in (4000.0, 8000.0):
-        st = build(dataclasses.replace(PAPER, payload_weight=weight, duration=0.1), "ipsmc")
+        st = build(dataclasses.replace(PAPER, plant=dataclasses.replace(PAPER.plant, payload_weight=weight),
+                                       duration=0.1), "ipsmc")
         assert st.plant.GetBodyByName("payload").default_mass() == pytest.approx(weight / 9.81, rel=1e-12)
+
+
+def _gravity(body: "parts.ArmBody", q):
+    plant = parts.model_plant(body)
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q)
+    return -plant.CalcGravityGeneralizedForces(ctx)
+
+
+def test_link_and_payload_masses_scale_the_gravity_torques_by_their_ratios():
+    """Gravity torques are linear in each body's mass: scaling every link by 1.2 (no payload) scales
+    them by 1.2 exactly, and the payload's share grows as its weight (6000 / 4000)."""
+    from heavyarm.diagrams.recipe.plant import ArmBody
+    for q in random_joint_vectors(5, seed=21):
+        empty = _gravity(ArmBody(payload_weight=0.0), q)
+        assert np.allclose(_gravity(ArmBody(payload_weight=0.0, link_mass_scale=1.2), q), 1.2 * empty,
+                           rtol=1e-10, atol=1e-6)
+        share = _gravity(ArmBody(), q) - empty
+        assert np.allclose(_gravity(ArmBody(payload_weight=6000.0), q) - empty, 1.5 * share, rtol=1e-8, atol=1e-6)
+        one = _gravity(ArmBody(payload_weight=0.0, link_mass_scales=[1, 1, 1, 2.0, 1, 1]), q) - empty
+        assert np.abs(one).max() > 100.0              # stage 1 alone carries real torque on the lift and luff
+        assert np.allclose(_gravity(ArmBody(payload_weight=0.0, link_mass_scales=[1, 1, 1, 3.0, 1, 1]), q) - empty,
+                           2.0 * one, rtol=1e-8, atol=1e-6)
+
+
+@pytest.mark.parametrize("weight", [4000.0, 6000.0])
+def test_the_weld_reads_the_plants_payload_weight_at_rest(weight):
+    """The arm held still by its own gravity torques: the force sensor reads the plant's payload weight
+    (+z, the tool holding the load up), whatever the controllers believe."""
+    from pydrake.systems.framework import DiagramBuilder as B
+    s = dataclasses.replace(PAPER, plant=dataclasses.replace(PAPER.plant, payload_weight=weight, f_v=0.0, f_s=0.0))
+    b = B()
+    arm = parts.add_plant(b, 1e-3, s.plant)
+    F_e = parts.add_force_sensor(b, arm.plant, arm.state, 0.0, 1e-3)
+    ctx0 = arm.plant.CreateDefaultContext()
+    hold = -arm.plant.CalcGravityGeneralizedForces(ctx0)
+    b.Connect(_const(b, hold), arm.plant.get_actuation_input_port())
+    b.ExportOutput(F_e, "F_e")
+    d = b.Build()
+    sim = Simulator(d)
+    sim.AdvanceTo(0.05)
+    F = d.GetOutputPort("F_e").Eval(sim.get_context())
+    assert F == pytest.approx([0.0, 0.0, weight], abs=1e-6 * weight)

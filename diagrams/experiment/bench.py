@@ -20,6 +20,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from heavyarm.diagrams.recipe.figure5 import CONTROLLERS, build
+from heavyarm.diagrams.recipe.parts import set_initial_state
 from heavyarm.diagrams.experiment.scenario import load_scenario
 
 
@@ -28,8 +29,7 @@ def realtime_factor(scenario, controller, measure_force=True) -> float:
     built = build(scenario, controller, measure_force=measure_force)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
-    built.plant.SetPositions(built.plant.GetMyMutableContextFromRoot(ctx),
-                             np.asarray(scenario.trajectory.q_init, float))
+    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx), scenario.trajectory.q_init)
     sim.Initialize()
     start = time.perf_counter()
     sim.AdvanceTo(scenario.duration)

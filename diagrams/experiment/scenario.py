@@ -19,6 +19,9 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
+from heavyarm.diagrams.recipe.boom import BoomConfig
+from heavyarm.diagrams.recipe.parts import PlantConfig
+from heavyarm.diagrams.recipe.plant import ArmBody
 from heavyarm.systems.disturbances import DisturbanceParams
 from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
 from heavyarm.systems.reaching_laws import ReachingLawParams
@@ -40,13 +43,6 @@ class Trajectory:
     q_init: list[float] = field(default_factory=lambda: list(Q_HOME))   # m, rad (the plant starts here)
     q_end: list[float] = field(default_factory=lambda: [0.0, math.pi, -math.pi / 2, 7.0, 14.1, -math.pi / 2])
     plan_duration: float = 8.0      # s, quintic only (ERRATA E4)
-
-
-@dataclass
-class Friction:
-    f_v: float = 0.1                # viscous coefficient, N s/m or N m s/rad
-    f_s: float = 0.5                # static/Coulomb coefficient, N or N m
-    v_s: float = 1e-3               # velocity scale of the smooth Coulomb term tanh(qd / v_s)
 
 
 @dataclass
@@ -84,11 +80,10 @@ class Scenario:
     duration: float = 10.0          # s, simulated time
     time_step: float = 1e-3         # s, plant step and controller period
     seed: int = 0                   # seeds every random term
-    payload_weight: float = 4000.0  # N, the plant's payload
-    nominal_payload_weight: float = 4000.0   # N, what the force reference expects
+    plant: PlantConfig = field(default_factory=PlantConfig)        # what is simulated (truth)
+    controller_model: ArmBody = field(default_factory=ArmBody)      # what every controller believes
     trajectory: Trajectory = field(default_factory=Trajectory)
     disturbance: DisturbanceParams = field(default_factory=DisturbanceParams)
-    friction: Friction = field(default_factory=Friction)
     impedance: Impedance = field(default_factory=Impedance)
     sliding_mode: SlidingMode = field(default_factory=SlidingMode)
     force: ForceLoop = field(default_factory=ForceLoop)
@@ -101,8 +96,6 @@ BOUNDS = {
     "duration": (0.0, 3600.0, False, True, "s"),
     "time_step": (1e-5, 1.8e-3, True, True, "s (the IPSMC inner branch is unstable above 1.807 ms, ERRATA S4)"),
     "seed": (0, 2**32 - 1, True, True, ""),
-    "payload_weight": (0.0, 1e5, False, True, "N"),
-    "nominal_payload_weight": (0.0, 1e5, True, True, "N"),
     "trajectory.plan_duration": (0.0, 3600.0, False, True, "s"),
     "disturbance.sign_gain": (0.0, 1e6, True, True, "N or N m"),
     "disturbance.viscous_gain": (0.0, 1e6, True, True, "N s/m or N m s/rad"),
@@ -110,9 +103,6 @@ BOUNDS = {
     "disturbance.periodic_frequency": (0.0, 1e4, True, True, "rad/s"),
     "disturbance.noise_std": (0.0, 1e6, True, True, "N or N m"),
     "disturbance.scale": (0.0, 100.0, True, True, ""),
-    "friction.f_v": (0.0, 1e6, True, True, "N s/m or N m s/rad"),
-    "friction.f_s": (0.0, 1e6, True, True, "N or N m"),
-    "friction.v_s": (0.0, 1.0, False, True, "m/s or rad/s"),
     "impedance.M_d": (0.0, 1e7, False, True, "kg"),
     "impedance.B_d": (0.0, 1e9, True, True, "N s/m"),
     "impedance.K_d": (0.0, 1e10, False, True, "N/m"),
@@ -131,7 +121,12 @@ BOUNDS = {
     "force.sensor_filter": (0.0, 10.0, True, True, "s"),
     "baselines.omega_n": (0.0, 1e3, False, True, "rad/s"),
 }
+# The blocks' own ranges (their configuration lives beside the block), under their scenario keys.
+for _prefix, _config in (("plant.", ArmBody), ("controller_model.", ArmBody), ("plant.boom.", BoomConfig)):
+    BOUNDS.update({_prefix + k: v for k, v in _config.BOUNDS.items()})
+BOUNDS["plant.payload_weight"] = (0.0, 1e5, False, True, "N")     # a weld carrying nothing reads no force
 CHOICES = {
+    "plant.boom.model": BoomConfig.CHOICES["model"],
     "trajectory.kind": ("quintic", "cubic"),
     "sliding_mode.reaching_scale": ("force", "inertia"),
     "sliding_mode.laws.nfal_variant": ("printed", "continuous"),
@@ -443,6 +438,11 @@ def validate(s: Scenario, where="<scenario>") -> None:
             "output folder")
     if len(s.description) > MAX_TEXT:
         bad("description", s.description, f"must be at most {MAX_TEXT} characters")
+    for key, block in (("plant", s.plant), ("controller_model", s.controller_model), ("plant.boom", s.plant.boom)):
+        try:
+            block.check(key)
+        except ValueError as exc:       # the block's own message: "<key> = <value>: <why>"
+            raise ScenarioError(f"{label(str(exc).split(' = ')[0])}: {exc}") from None
     sel = s.force.selection
     if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
         bad("force.selection", sel, "must be six entries of 0 or 1")

@@ -10,6 +10,7 @@ from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
 from heavyarm.diagrams.recipe.figure5 import SIGNALS, build
+from heavyarm.diagrams.recipe.parts import set_initial_state
 from heavyarm.systems.kinematics import Q_LOWER, Q_UPPER
 
 LIMIT_SLACK = 1e-3          # m or rad beyond Table 1's range that counts as leaving it
@@ -23,7 +24,7 @@ class _Monitor:
     ``SATURATION_CHECK`` s, whether the actuators were saturated more than half the time since 1 s."""
 
     def __init__(self, station, plant_context, controller, T, dt, progress):
-        self.plant, self.ctx = station.plant, plant_context
+        self.plant, self.ctx, self.actuated = station.plant, plant_context, station.actuated
         self.log = station.loggers["tau_cmd"]
         self.limits, self.controller, self.T, self.progress = station.limits, controller, T, progress
         self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
@@ -35,7 +36,7 @@ class _Monitor:
         x = self.plant.GetPositionsAndVelocities(self.ctx)
         if not np.isfinite(x).all():
             return self._stop(t, "NaN in the state")
-        q = x[:6]
+        q = x[self.actuated[:6]]
         bad = np.flatnonzero((q < self.lo) | (q > self.hi))
         if bad.size:
             return self._stop(t, f"joint {bad[0] + 1} left its range")
@@ -77,7 +78,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)
-    station.plant.SetPositions(plant_ctx, np.asarray(scenario.trajectory.q_init, float))
+    set_initial_state(station.plant, plant_ctx, scenario.trajectory.q_init)
     monitor = _Monitor(station, plant_ctx, controller, T, scenario.time_step, progress)
     sim.set_monitor(monitor)
     sim.Initialize()

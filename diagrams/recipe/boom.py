@@ -64,6 +64,13 @@ class BoomConfig:
     sizing_extension: float = 1.0     # [-] telescope extension the stage springs are sized at: 0 retracted,
                                       # 1 full (both stages in proportion to their strokes)
 
+    BOUNDS = {     # (low, high, low included, high included, unit), for the scenario
+        "damping_ratio": (0.0, 1.0, True, True, ""),
+        "youngs_modulus": (1e9, 1e13, True, True, "Pa"),
+        "sizing_extension": (0.0, 1.0, True, True, ""),
+    }
+    CHOICES = {"model": MODELS}
+
     def check(self, where: str = "plant.boom") -> None:
         """Raises ValueError("<key> = <value>: <why>") on the first bad field."""
         if self.model not in MODELS:

@@ -8,6 +8,7 @@ controller gets the same plant, plan, disturbance and seed; the blocks are the p
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +16,6 @@ from pydrake.systems.framework import DiagramBuilder
 
 from heavyarm.diagrams.recipe import parts
 from heavyarm.diagrams.recipe.arm import effort_limits
-from heavyarm.diagrams.recipe.plant import make_model_plant
 from heavyarm.systems import trajectory
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.kinematics import JOINT_NAMES
@@ -55,6 +55,7 @@ class Station:
     controller: str
     limits: np.ndarray          # actuator effort limits [N, N m]
     plan_rows: np.ndarray       # the sampled plan (parts.sample_plan)
+    actuated: np.ndarray        # indices of [q, v] of the actuated joints in the plant's state
 
 
 def plan_of(s):
@@ -74,8 +75,10 @@ def position_law(s, controller: str):
     """
     dt = s.time_step
     hybrid = controller in HYBRID
-    m_model = 0.0 if hybrid and s.force.mixing == "additive" else s.nominal_payload_weight / G
-    model = ArmModel(make_model_plant(payload_mass=m_model))
+    belief = s.controller_model
+    if hybrid and s.force.mixing == "additive":      # P4: the force loop carries the payload
+        belief = dataclasses.replace(belief, payload_weight=0.0)
+    model = ArmModel(parts.model_plant(belief))
     if hybrid:
         return SlidingModeController(model, controller, s.sliding_mode.laws, s.sliding_mode.Lambda, dt,
                                      s.sliding_mode.reaching_scale, output_F_p=False, force_input=True)
@@ -87,7 +90,8 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     """Figure 5 for ``controller`` on scenario ``s``.
 
     Args:
-        s: the scenario (``heavyarm.diagrams.experiment.scenario.Scenario``).
+        s: the scenario (``heavyarm.diagrams.experiment.scenario.Scenario``): ``s.plant`` is what is
+            simulated, ``s.controller_model`` what every controller believes.
         controller: one of ``CONTROLLERS``.
         meshcat: a Meshcat instance to visualise in, or None.
         measure_force: False leaves the force sensor out of the computed-torque diagram, which does
@@ -97,20 +101,20 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     """
     if controller not in CONTROLLERS:
         raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-    dt = s.time_step
+    dt, belief = s.time_step, s.controller_model
+    continuous = controller == "computed_torque"        # the PID of InverseDynamicsController
     builder = DiagramBuilder()
-    plant, scene_graph = parts.add_plant(builder, dt, payload_mass=s.payload_weight / G)
-    state = plant.get_state_output_port()
+    arm = parts.add_plant(builder, dt, s.plant)
+    plant, state = arm.plant, arm.state
     limits = effort_limits(plant)
-    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=s.nominal_payload_weight / G)
+    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass)
     signals = {"state": state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     F_e = None
     if measure_force or controller != "computed_torque":
-        F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, s.force.sensor_filter, dt)
+        F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, state, s.force.sensor_filter, dt)
 
     if controller == "computed_torque":
-        tau_cmd = parts.add_computed_torque(builder, make_model_plant(payload_mass=s.nominal_payload_weight / G),
-                                            s.baselines.omega_n, state, plan)
+        tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
     else:
         x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e)
         F_f = parts.add_force_loop(builder, s.force.K_fp, plan.F_d, F_e) if controller in HYBRID else None
@@ -119,14 +123,15 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         if F_f is not None:
             tau_cmd = parts.add_mixer(builder, s.force.selection, s.force.mixing, position.tau_p, position.tau_f)
         signals.update(x_d=x_d.x_d, s=position.s)
+    tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)
     builder.Connect(tau, plant.get_actuation_input_port())
 
-    parts.add_disturbance(builder, s.disturbance, s.friction, s.seed, s.duration, dt, plant,
-                          continuous_states=controller == "computed_torque")
+    parts.add_disturbance(builder, s.disturbance, s.plant, s.seed, s.duration, dt, state, arm.applied,
+                          continuous_states=continuous)
     if meshcat is not None:
-        parts.add_visualizer(builder, scene_graph, meshcat)
+        parts.add_visualizer(builder, arm.scene_graph, meshcat)
     loggers = parts.add_loggers(builder, {**signals, "tau_cmd": tau_cmd, "tau": tau}, dt)
     diagram = builder.Build()
     diagram.set_name(f"heavyarm_{controller}")
-    return Station(diagram, plant, loggers, controller, limits, plan.rows)
+    return Station(diagram, plant, loggers, controller, limits, plan.rows, parts.actuated_indices(plant))

@@ -6,8 +6,8 @@ mathematics needs it) and returns its output ports by name.  The mathematics is 
 ``heavyarm.systems``; a part only wires it.  ``heavyarm.diagrams.recipe.figure5.build`` calls them in
 the order of the figure.
 """
-from __future__ import annotations
 
+from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
@@ -16,14 +16,18 @@ from pydrake.systems.primitives import (Adder, Demultiplexer, LinearSystem, LogV
                                         Multiplexer, Saturation, SymbolicVectorSystem, TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
-from heavyarm.diagrams.recipe.plant import make_plant
+from heavyarm.diagrams.recipe import boom
+from heavyarm.diagrams.recipe.boom import BoomConfig
+from heavyarm.diagrams.recipe.plant import ArmBody, make_model_plant, make_plant
 from heavyarm.systems import trajectory
-from heavyarm.systems.disturbances import DisturbanceSource, JointFriction, symbolic_disturbance
+from heavyarm.systems.disturbances import DisturbanceParams, DisturbanceSource, JointFriction, symbolic_disturbance
+from heavyarm.systems.kinematics import JOINT_NAMES
 from heavyarm.systems.force import expected_payload_force, force_law_matrix, selection_matrices
 from heavyarm.systems.impedance import impedance_state_space
 from heavyarm.systems.sensors import ForceSensor
 
 G = 9.81
+DISABLED = DisturbanceParams(enabled=False)     # f_dis off: symbolic_disturbance is then the friction alone
 PLAN_LAYOUT = (("state_r", 12), ("a_r", 6), ("x_r", 6), ("xdot_r", 6), ("xddot_r", 6), ("F_d", 3))
 
 
@@ -32,13 +36,49 @@ def _named(builder, system, name):
     return builder.AddSystem(system)
 
 
-def add_plant(builder, time_step: float, payload_mass: float | None = None):
-    """The arm of Table 1 with its payload (``payload_mass`` [kg]; None: the URDF's 407.7 kg).
+@dataclass
+class PlantConfig(ArmBody):
+    """The simulated machine (scenario ``plant``): what it is made of (``ArmBody``) and its boom."""
+    boom: BoomConfig = field(default_factory=BoomConfig)
 
-    Returns (plant, scene_graph); the plant is finalized.
+
+def add_plant(builder, time_step: float, config: PlantConfig):
+    """The arm of Table 1 with its payload, as ``config`` says (payload, link masses, rigid or flexible boom).
+
+    Returns a namespace: ``plant`` (finalized), ``scene_graph``, ``state`` (the measured state [q, v]
+    of the six actuated joints, what every controller, sensor and logger reads: the plant's own state
+    port for the rigid arm, a C++ MatrixGain selecting it for the flexible one) and ``applied`` (the
+    input taking generalized forces on the six actuated joints).
     """
-    _, plant, scene_graph = make_plant(builder, time_step=time_step, payload_mass=payload_mass)
-    return plant, scene_graph
+    _, plant, scene_graph = make_plant(builder, time_step=time_step, payload_mass=config.payload_mass,
+                                       link_scales=config.scales(), boom=config.boom)
+    if config.boom.model == "rigid":
+        state, applied = plant.get_state_output_port(), plant.get_applied_generalized_force_input_port()
+    else:
+        state, applied = boom.add_measured_state(builder, plant), boom.add_actuated_forces(builder, plant)
+    return SimpleNamespace(plant=plant, scene_graph=scene_graph, state=state, applied=applied)
+
+
+def set_initial_state(plant, context, q) -> None:
+    """The plant at rest at the actuated positions ``q``; a flexible boom at its static equilibrium there
+    (from zero bending it would drop by its sag and ring before the controllers act)."""
+    if plant.num_positions() == 6:
+        plant.SetPositions(context, np.asarray(q, float))
+        plant.SetVelocities(context, np.zeros(6))
+    else:
+        boom.set_static_equilibrium(plant, context, np.asarray(q, float))
+
+
+def actuated_indices(plant) -> np.ndarray:
+    """Indices of [q, v] of the six actuated joints in the plant's state vector."""
+    q = [plant.GetJointByName(n).position_start() for n in JOINT_NAMES]
+    v = [plant.num_positions() + plant.GetJointByName(n).velocity_start() for n in JOINT_NAMES]
+    return np.array(q + v)
+
+
+def model_plant(config: ArmBody):
+    """A controller's internal model of the arm (rigid, continuous) as ``config`` believes it."""
+    return make_model_plant(payload_mass=config.payload_mass, link_scales=config.scales())
 
 
 def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float = G):
@@ -74,11 +114,12 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
     return SimpleNamespace(rows=rows, **ports)
 
 
-def add_force_sensor(builder, plant, tau_filter: float, dt: float):
-    """F_e (3, N, world frame): the payload weld's reaction (``systems.sensors.ForceSensor``)."""
+def add_force_sensor(builder, plant, state, tau_filter: float, dt: float):
+    """F_e (3, N, world frame): the payload weld's reaction (``systems.sensors.ForceSensor``), rotated
+    into the world with the measured joint state ``state``."""
     sensor = _named(builder, ForceSensor(plant, tau_filter=tau_filter, period=dt), "force_sensor")
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("state"))
+    builder.Connect(state, sensor.GetInputPort("state"))
     return sensor.get_output_port()
 
 
@@ -158,9 +199,10 @@ def add_saturation(builder, limits, tau_cmd):
     return sat.get_output_port()
 
 
-def add_disturbance(builder, disturbance, friction, seed: int, duration: float, dt: float, plant,
+def add_disturbance(builder, disturbance, friction, seed: int, duration: float, dt: float, state, applied,
                     continuous_states: bool = False):
-    """Section 4's f_dis and the joint friction, into the plant's applied generalized force.
+    """Section 4's f_dis and the plant's joint friction (``friction``: f_v, f_s, v_s), from the measured
+    state ``state`` into the generalized-force input ``applied`` of the actuated joints.
 
     One C++ SymbolicVectorSystem of ``systems.disturbances.symbolic_disturbance`` when every term is
     a function of (t, qdot); the Python sources of ``systems.disturbances`` when a term needs more
@@ -168,8 +210,6 @@ def add_disturbance(builder, disturbance, friction, seed: int, duration: float, 
     diagram with continuous states (the PID of InverseDynamicsController) asks it for derivatives, so
     there (``continuous_states``) it carries one dummy state with zero derivative.
     """
-    state = plant.get_state_output_port()
-    applied = plant.get_applied_generalized_force_input_port()
     expr = symbolic_disturbance(disturbance, friction, continuous_states)
     if expr is not None:
         dist = _named(builder, SymbolicVectorSystem(**expr), "disturbance_and_friction")
@@ -183,6 +223,23 @@ def add_disturbance(builder, disturbance, friction, seed: int, duration: float, 
         builder.Connect(state, system.get_input_port())
         builder.Connect(system.get_output_port(), add.get_input_port(i))
     builder.Connect(add.get_output_port(), applied)
+
+
+def add_friction_compensation(builder, model: ArmBody, state, tau_cmd, continuous_states: bool = False):
+    """The friction every controller believes in (``controller_model``: f_v qdot + f_s tanh(qdot / v_s)
+    at the measured qdot), added to the command as a C++ SymbolicVectorSystem and an Adder; the same
+    block for every controller, so all get the same model information.  Returns the command port
+    (``tau_cmd`` itself when the model has no friction)."""
+    if model.f_v == 0.0 and model.f_s == 0.0:
+        return tau_cmd
+    expr = symbolic_disturbance(DISABLED, model, continuous_states)
+    comp = _named(builder, SymbolicVectorSystem(**{**expr, "output": [-e for e in expr["output"]]}),
+                  "friction_compensation")
+    builder.Connect(state, comp.get_input_port())
+    add = _named(builder, Adder(2, 6), "command")
+    builder.Connect(tau_cmd, add.get_input_port(0))
+    builder.Connect(comp.get_output_port(), add.get_input_port(1))
+    return add.get_output_port()
 
 
 def add_visualizer(builder, scene_graph, meshcat, rate: float = 30.0):

@@ -1,5 +1,4 @@
 """Plant construction: the arm of ``urdf/heavy_long_arm.urdf`` and its payload in a DiagramBuilder."""
-from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
@@ -29,6 +28,8 @@ class ArmBody:
     believes (scenario ``controller_model``).  Defaults: the nominal arm of the URDF.
 
     The masses and inertias of a link are scaled together (the same geometry, denser or lighter).
+    The friction is section 4's f_v, f_s: in ``plant`` the friction the machine has, in
+    ``controller_model`` the friction every controller compensates.
     """
     payload_weight: float = 4000.0      # N, the payload (section 4: 4000 N)
     link_mass_scale: float = 1.0        # multiplies the mass and inertia of every moving link
@@ -37,27 +38,31 @@ class ArmBody:
     f_s: float = 0.5                    # Coulomb joint friction, N or N m (section 4)
     v_s: float = 1e-3                   # m/s or rad/s, velocity scale of the smooth Coulomb term tanh(qd / v_s)
 
+    # (low, high, low included, high included, unit) of every number: the scenario's BOUNDS take them
+    BOUNDS = {
+        "payload_weight": (0.0, 1e5, True, True, "N"),
+        "link_mass_scale": (0.05, 20.0, True, True, ""),
+        "f_v": (0.0, 1e6, True, True, "N s/m or N m s/rad"),
+        "f_s": (0.0, 1e6, True, True, "N or N m"),
+        "v_s": (0.0, 1.0, False, True, "m/s or rad/s"),
+    }
+
     @property
     def payload_mass(self) -> float:
         """The payload's mass [kg]."""
         return self.payload_weight / G
 
-    def scales(self) -> np.ndarray:
-        """The mass factor of each moving link (MOVING_LINKS order)."""
-        return self.link_mass_scale * np.asarray(self.link_mass_scales, float)
+    def scales(self):
+        """The mass factor of each moving link (MOVING_LINKS order), or None for the nominal arm."""
+        k = self.link_mass_scale * np.asarray(self.link_mass_scales, float)
+        return None if np.all(k == 1.0) else k
 
     def check(self, where: str) -> None:
-        """Raises ValueError ``"<key> = <value>: <why>"`` for a value no arm can have."""
-        def need(ok, key, value, why):
-            if not ok:
-                raise ValueError(f"{where}.{key} = {value!r}: {why}")
-        need(0.0 <= self.payload_weight <= 1e6, "payload_weight", self.payload_weight, "must be in [0, 1e6] N")
-        need(0.05 <= self.link_mass_scale <= 20.0, "link_mass_scale", self.link_mass_scale, "must be in [0.05, 20]")
-        need(len(self.link_mass_scales) == 6 and all(0.05 <= x <= 20.0 for x in self.link_mass_scales),
-             "link_mass_scales", self.link_mass_scales, f"must be 6 factors in [0.05, 20] ({', '.join(MOVING_LINKS)})")
-        need(0.0 <= self.f_v <= 1e6, "f_v", self.f_v, "must be in [0, 1e6]")
-        need(0.0 <= self.f_s <= 1e6, "f_s", self.f_s, "must be in [0, 1e6]")
-        need(1e-6 <= self.v_s <= 1.0, "v_s", self.v_s, "must be in [1e-6, 1] m/s or rad/s")
+        """Raises ValueError ``"<where>.<key> = <value>: <why>"`` for what BOUNDS cannot say."""
+        k = self.link_mass_scales
+        if len(k) != 6 or not all(0.05 <= x <= 20.0 for x in k):
+            raise ValueError(f"{where}.link_mass_scales = {k!r}: must be 6 factors in [0.05, 20] "
+                             f"({', '.join(MOVING_LINKS)})")
 
 
 def _scale_link(text: str, link: str, mass: float | None = None, ratio: float | None = None) -> str:

@@ -7,8 +7,25 @@ description: 'Section 4: quintic joint plan from q_init to q_end over 8 s (E4), 
 duration: 10.0
 time_step: 0.001
 seed: 0
-payload_weight: 4000.0
-nominal_payload_weight: 4000.0
+plant:
+  payload_weight: 4000.0
+  link_mass_scale: 1.0
+  link_mass_scales: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  f_v: 0.1
+  f_s: 0.5
+  v_s: 0.001
+  boom:
+    model: rigid
+    damping_ratio: 0.02
+    youngs_modulus: 210000000000.0
+    sizing_extension: 1.0
+controller_model:
+  payload_weight: 4000.0
+  link_mass_scale: 1.0
+  link_mass_scales: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  f_v: 0.1
+  f_s: 0.5
+  v_s: 0.001
 trajectory:
   kind: quintic
   q_init: [0.0, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
@@ -23,10 +40,6 @@ disturbance:
   periodic_where: joints123
   noise_std: 0.0
   scale: 1.0
-friction:
-  f_v: 0.1
-  f_s: 0.5
-  v_s: 0.001
 impedance:
   M_d: 1000.0
   B_d: 100000.0

@@ -8,8 +8,9 @@ description: >-
 duration: 10.0
 time_step: 0.001
 seed: 0
-payload_weight: 4000.0
-nominal_payload_weight: 4000.0
+# Truth and belief (issue 12): the simulated machine, and what every controller's model holds.
+plant: {payload_weight: 4000.0, f_v: 0.1, f_s: 0.5, boom: {model: rigid}}
+controller_model: {payload_weight: 4000.0, f_v: 0.1, f_s: 0.5}
 trajectory:
   kind: quintic
   # q6 = -pi/2 (E1: the printed -pi is outside Table 1's range)
@@ -22,7 +23,6 @@ disturbance:
   viscous_gain: 8.0
   periodic_amplitude: 20.0
   periodic_where: joints123
-friction: {f_v: 0.1, f_s: 0.5}
 # M_d = 1, B_d = 100, K_d = 400 in the paper's own units (N, mm, s; Table 1 and q are in mm):
 # 1 N s^2/mm = 1000 kg, 100 N s/mm = 1e5 N s/m, 400 N/mm = 4e5 N/m.  The poles (-4.17, -95.8, E7)
 # do not depend on the reading.  Read in SI (1 kg, 100 N s/m, 400 N/m), a 5 N force error asks for
