@@ -12,8 +12,49 @@ def force_law(F_d, F_e, K_fp):
     return F_d + K_fp * (F_d - F_e)
 
 
+PAPER_TASK_S = (1.0, 1.0, 0.0, 1.0, 0.0, 1.0)
+"""Eq. (26)'s selection in task space (ERRATA R3; docs/readings.md section 1), on
+y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis.  The paper's force joints are the lift
+(1), the luff (2) and the wrist (6).  J_y's lift column is exactly e_z for every q (the lift moves
+the tool vertically and nothing else) and the luff's is l e_z + e_theta_x (l = q45 + a6 at home):
+both drive the vertical direction, z.  The wrist's column is e_theta_a - a6 e_x, and of a unit
+theta_a with the tool point held the wrist makes (q45 + a6) / q45 = 1.1 of it: the tool yaw.  The
+remaining combination of lift and luff, theta_x (the boom's pitch at a fixed tool height), has no
+force to regulate (F_e and F_d are a point force at the tool: their task image [F; 0, 0, 0] has no
+theta_x component) and carries the boom's weight, so it stays under position control.  The
+position joints (slew, telescope 1 and 2) drive x, y and sigma."""
+
+MIXING = ("literal", "additive", "task", "task_additive")
+
+
+def hybrid_task_force(F_model, F_reach, F_f, F_d, S, mode: str = "task") -> np.ndarray:
+    """Eq. (26) in task space (Raibert-Craig; ERRATA R3).  Task forces on y [N, N m].
+
+    F_model = D_y delta_ddot + C_y delta_dot + G_y of the full nominal model (arm + payload, R2);
+    F_reach the reaching term W rho(s) of eq. (24); F_f, F_d (3, N) the force loop's output and
+    reference at the tool point, whose task image is [F; 0, 0, 0]; S (6) the task selection.
+    ``task``:          F = F_model + S F_reach + (I - S) [F_f - F_d; 0]
+    ``task_additive``: F = F_model + F_reach + (I - S) [F_f - F_d; 0]
+    F_d is subtracted because the model already carries the payload (G_y holds its weight and D_y
+    its inertia, the same m (xddot_r + g) that F_d stands for): on a force axis only the force
+    loop's feedback K_fp (F_d - F_e) is added (docs/readings.md section 1).  In ``task`` the
+    Lambda terms of delta belong to the position feedback too: systems.sliding_mode.task_space_law
+    evaluates F_model with S Lambda.
+    """
+    S = np.asarray(S, dtype=float)
+    dF = np.zeros(6)
+    dF[:3] = np.asarray(F_f, dtype=float) - np.asarray(F_d, dtype=float)
+    if mode == "task":
+        return F_model + S * F_reach + (1.0 - S) * dF
+    if mode == "task_additive":
+        return F_model + F_reach + (1.0 - S) * dF
+    raise ValueError(f"task mixing must be 'task' or 'task_additive', got {mode!r}")
+
+
 def selection_mix(tau_p, tau_f, S, mode: str = "additive"):
-    """Eq. (26) on joint forces.  S is the diagonal (1 = position-controlled joint).
+    """Eq. (26) on joint forces (the joint-space readings).  S is the diagonal (1 = position-controlled
+    joint).  The task-space readings are ``hybrid_task_force``, computed inside
+    systems.sliding_mode.SlidingModeController.
 
     ``literal``:  tau = S tau_p + (I - S) tau_f, with tau_p = J^T F_p and tau_f = J^T F_f.
     ``additive``: tau = tau_p + (I - S) tau_f: the force-controlled joints get the force loop on top

@@ -20,6 +20,32 @@ with D_y, C_y, G_y of eq. (10).  Evaluated in joint space, exactly:
 ``reaching_scale``: "force" uses W = I (eq. 24 as printed: rho is a force, the paper's eps = 35 N);
 "inertia" uses W = D_y, so that the closed loop is ds/dt = -rho(s) on every axis, unit-consistent
 with the scalar reaching study of ERRATA section S.  Everything else is identical between laws.
+
+Units of the reaching law (ERRATA R1, docs/readings.md section 2)
+------------------------------------------------------------------
+``units`` says in which unit system the paper's numbers (eps, mu, phi, k1, k2) are read.  The
+conversion happens at one boundary, around rho, and nowhere else (the logged s stays SI):
+    rho_SI(s) = V rho_law(U s)
+"si":  U = V = I (the numbers act on s in m/s, rad/s; the term is in N, N m or, scaled by D_y,
+       in m/s^2, rad/s^2).
+"mm":  the paper's N-mm-s.  U = diag(1e3, 1e3, 1e3, 1, 1, 1e3) turns m/s into mm/s on the
+       translational axes (p and the telescope split sigma); angles are the same in both.  With
+       W = I the term is a force in N on the translational axes (V = 1) and a moment in N mm on the
+       rotational ones (V = 1e-3 to N m); with W = D_y it is an acceleration in mm/s^2 (V = 1e-3)
+       and rad/s^2 (V = 1), i.e. V = U^-1.
+
+Selection in task space (eq. 26 read as Raibert-Craig, ERRATA R3; docs/readings.md section 1)
+-------------------------------------------------------------------------------------------
+With a task selection S_y (1 = position axis) and the force loop's output F_f and reference F_d,
+``mixing="task"`` returns the whole joint command in the same update:
+    F = D_y delta_ddot_S + C_y delta_dot_S + G_y + S_y W rho(s) + (I - S_y) [F_f - F_d; 0]
+    delta_dot_S = ydot_d + S_y Lambda e,  delta_ddot_S = yddot_d + S_y Lambda e_dot
+i.e. the model (arm + nominal payload) on every axis, the position feedback (Lambda and rho) on
+the position axes only, and on the force axes the force loop's feedback F_f - F_d = K_fp (F_d - F_e):
+the feedforward F_d = m (xddot_r + g) is not added again, since G_y and D_y already hold the payload
+(systems.force.hybrid_task_force).  With W = D_y the selection acts on the acceleration,
+D_y S_y rho, so the position feedback does not accelerate the force axes.  ``task_additive`` keeps
+the position feedback on every axis: F = F_p + (I - S_y) [F_f - F_d; 0].
 """
 from __future__ import annotations
 
@@ -28,9 +54,35 @@ from pydrake.systems.framework import LeafSystem
 
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems.dynamics import ArmModel
+from heavyarm.systems.force import PAPER_TASK_S
 from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
 
 SCALES = ("force", "inertia")
+UNITS = ("si", "mm")
+TASK_MIXING = ("task", "task_additive")
+_TRANSLATIONAL = np.array([True, True, True, False, False, True])   # p_x, p_y, p_z, sigma [m]
+
+
+def unit_scales(units: str, scale: str = "force"):
+    """(U, V) of the reaching-law boundary rho_SI(s) = V rho_law(U s) (module docstring, ERRATA R1)."""
+    if units not in UNITS:
+        raise ValueError(f"reaching-law units must be one of {UNITS}, got {units!r}")
+    if scale not in SCALES:
+        raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
+    if units == "si":
+        return np.ones(6), np.ones(6)
+    U = np.where(_TRANSLATIONAL, 1e3, 1.0)          # m/s -> mm/s; rad/s unchanged
+    if scale == "inertia":
+        return U, 1.0 / U                           # mm/s^2 -> m/s^2; rad/s^2 unchanged
+    return U, np.where(_TRANSLATIONAL, 1.0, 1e-3)   # N stays N; N mm -> N m
+
+
+def scaled_reaching_law(rho, units: str = "si", scale: str = "force"):
+    """rho with the unit boundary of ``unit_scales`` folded in (the identity for "si")."""
+    U, V = unit_scales(units, scale)
+    if units == "si":
+        return rho
+    return lambda s: V * rho(U * s)
 
 
 def sliding_surface(y_d, ydot_d, y, ydot, Lambda):
@@ -41,58 +93,86 @@ def sliding_surface(y_d, ydot_d, y, ydot, Lambda):
 
 
 def task_space_law(model: ArmModel, q, v, y_d, ydot_d, yddot_d, Lambda, rho, scale: str = "force",
-                   frame: str = "tool"):
-    """Eq. (24) for state (q, v).  Returns (tau_p, s, J_y); F_p = J_y^-T tau_p.
+                   frame: str = "tool", S=None, dF=None, mixing: str = "task"):
+    """Eq. (24) for state (q, v).  Returns (tau, s, J_y); F = J_y^-T tau.
 
-    Two structured solves with J_y and one inverse-dynamics evaluation per call.
+    Without ``S`` this is eq. (24): tau_p = J_y^T F_p.  With the task selection ``S`` (6, 1 =
+    position axis) it is eq. (26) in task space (module docstring), and ``dF`` (3, N) is the force
+    loop's feedback F_f - F_d at the tool point (None: zero).  ``rho`` returns SI (see
+    ``scaled_reaching_law``).  Two structured solves with J_y and one inverse-dynamics evaluation.
     """
     y, J = kin.task_kinematics(q, frame)
     e, e_dot, s = sliding_surface(y_d, ydot_d, y, J @ v, Lambda)
-    delta_dot = ydot_d + Lambda * e
-    delta_ddot = yddot_d + Lambda * e_dot
-    qdot_r = kin.solve_task_jacobian(J, delta_dot)
     r = rho(s)
+    Lm = Lambda
+    if S is not None and mixing == "task":
+        Lm = S * Lambda
+        r = S * r
+    delta_dot = ydot_d + Lm * e
+    delta_ddot = yddot_d + Lm * e_dot
+    qdot_r = kin.solve_task_jacobian(J, delta_dot)
     acc = delta_ddot - kin.task_hessian_bilinear(q, v, qdot_r, frame)
     if scale == "inertia":       # W = D_y: D J^-1 (acc + rho)
-        tau_p = model.joint_forces(q, v, qdot_r, kin.solve_task_jacobian(J, acc + r))
+        tau = model.joint_forces(q, v, qdot_r, kin.solve_task_jacobian(J, acc + r))
     else:                        # W = I: J^T rho
-        tau_p = model.joint_forces(q, v, qdot_r, kin.solve_task_jacobian(J, acc)) + J.T @ r
-    return tau_p, s, J
+        tau = model.joint_forces(q, v, qdot_r, kin.solve_task_jacobian(J, acc)) + J.T @ r
+    if dF is not None:
+        tau += J[:3].T @ ((1.0 - S[:3]) * dF)
+    return tau, s, J
 
 
 class SlidingModeController(LeafSystem):
-    """Eqs. (14)-(24) as a periodic discrete controller (zero-order hold, default 1 ms).
+    """Eqs. (14)-(24) as a periodic discrete controller (zero-order hold, default 1 ms); with
+    ``mixing="task"`` or ``"task_additive"`` also eq. (26) in task space, in the same update.
 
     Inputs:  x_d, xdot_d, xddot_d (6: task coordinates, see the module docstring; m, rad and rates),
              state (12: plant q [m, rad] and v [m/s, rad/s]),
-             F_f (3, N, only with ``force_input``: the force loop's end-effector force, eq. 25)
-    Outputs: tau_p (6: joint forces J_y^T F_p [N, N m]), s (6: [m/s, rad/s]),
-             F_p (6: task force [N, N m], unless ``output_F_p`` is False),
+             F_f (3, N, with ``force_input`` or a task mixing: the force loop's end-effector force, eq. 25),
+             F_d (3, N, task mixing only: the force reference of eq. 25, world frame)
+    Outputs (joint-space, ``mixing=None``): tau_p (6: joint forces J_y^T F_p [N, N m]),
+             s (6: [m/s, rad/s]), F_p (6: task force [N, N m], unless ``output_F_p`` is False),
              tau_f (6: J_v^T F_f [N, N m], only with ``force_input``: eq. 26's map of the force loop,
              sharing this update's Jacobian)
+    Outputs (task mixing): tau (6: the whole command of eq. 26 in task space, before saturation
+             [N, N m]), s (6), F_p (6: J_y^-T tau, unless ``output_F_p`` is False)
     held (all of the above, concatenated in that order, read by Drake without a Python call)
     The outputs are held from the last update, so they lag the state by one period; an
     initialization event makes them valid at t = 0.
+
+    ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring).
+    ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis
+    (default systems.force.PAPER_TASK_S: force control along z and theta_a).
     """
 
     def __init__(self, model: ArmModel, law: str = "ipsmc", params: ReachingLawParams | None = None,
                  Lambda=1e-4, period: float = 1e-3, scale: str = "force", frame: str = "tool",
-                 output_F_p: bool = True, force_input: bool = False):
+                 output_F_p: bool = True, force_input: bool = False, *, units: str = "si",
+                 mixing: str | None = None, task_selection=PAPER_TASK_S):
         super().__init__()
         if scale not in SCALES:
             raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
+        if mixing is not None and mixing not in TASK_MIXING:
+            raise ValueError(f"task mixing must be None or one of {TASK_MIXING}, got {mixing!r}")
         self.law = law
         self._model = model
-        self._rho = make_reaching_law(law, params or ReachingLawParams())
+        self._rho = scaled_reaching_law(make_reaching_law(law, params or ReachingLawParams()), units, scale)
         self._Lambda = np.broadcast_to(np.asarray(Lambda, dtype=float), (6,)).copy()
         self._scale, self._frame = scale, frame
+        self._mixing = mixing
+        self._S = np.asarray(task_selection, dtype=float).copy() if mixing else None
+        if mixing and (self._S.shape != (6,) or not np.all((self._S == 0) | (self._S == 1))):
+            raise ValueError(f"task_selection must be six entries of 0 or 1, got {task_selection!r}")
         self._x_d = self.DeclareVectorInputPort("x_d", 6)
         self._xdot_d = self.DeclareVectorInputPort("xdot_d", 6)
         self._xddot_d = self.DeclareVectorInputPort("xddot_d", 6)
         self._state = self.DeclareVectorInputPort("state", 12)
-        self._F_f = self.DeclareVectorInputPort("F_f", 3) if force_input else None
+        self._F_f = self.DeclareVectorInputPort("F_f", 3) if (force_input or mixing) else None
+        self._F_d = self.DeclareVectorInputPort("F_d", 3) if mixing else None
         self._with_F_p = output_F_p
-        names = ["tau_p", "s"] + (["F_p"] if output_F_p else []) + (["tau_f"] if force_input else [])
+        if mixing:
+            names = ["tau", "s"] + (["F_p"] if output_F_p else [])
+        else:
+            names = ["tau_p", "s"] + (["F_p"] if output_F_p else []) + (["tau_f"] if force_input else [])
         self._held = np.zeros(6 * len(names))
         self.held_names = tuple(names)
         index = self.DeclareDiscreteState(6 * len(names))
@@ -108,14 +188,18 @@ class SlidingModeController(LeafSystem):
     def _update(self, context, discrete_state):
         x = self._state.Eval(context)
         q, v = x[:6], x[6:]
-        tau_p, s, J = task_space_law(self._model, q, v, self._x_d.Eval(context), self._xdot_d.Eval(context),
-                                     self._xddot_d.Eval(context), self._Lambda, self._rho, self._scale, self._frame)
+        dF = None
+        if self._mixing:
+            dF = self._F_f.Eval(context) - self._F_d.Eval(context)
+        tau, s, J = task_space_law(self._model, q, v, self._x_d.Eval(context), self._xdot_d.Eval(context),
+                                   self._xddot_d.Eval(context), self._Lambda, self._rho, self._scale, self._frame,
+                                   self._S, dF, self._mixing or "task")
         h = self._held
-        h[:6], h[6:12] = tau_p, s
+        h[:6], h[6:12] = tau, s
         k = 12
         if self._with_F_p:
-            h[k:k + 6] = np.linalg.solve(J.T, tau_p)
+            h[k:k + 6] = np.linalg.solve(J.T, tau)
             k += 6
-        if self._F_f is not None:
+        if self._F_f is not None and not self._mixing:
             h[k:k + 6] = J[:3].T @ self._F_f.Eval(context)
         discrete_state.set_value(h)
