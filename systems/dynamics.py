@@ -42,3 +42,8 @@ class ArmModel:
         p.SetVelocities(c, v - w)
         b_minus = p.CalcBiasTerm(c)
         return p.CalcMassMatrix(c), 0.25 * (b_plus - b_minus), -p.CalcGravityGeneralizedForces(c)
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """D(q) [kg, kg m, kg m^2]."""
+        self.plant.SetPositions(self.context, q)
+        return self.plant.CalcMassMatrix(self.context)
