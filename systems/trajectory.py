@@ -1,6 +1,8 @@
 """The planned motion: joint plans (section 4) and their task-space reference x_r."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
@@ -71,3 +73,82 @@ class PlanReference(LeafSystem):
             self._memo = (q, qd, qdd, *task_reference(q, qd, qdd, self._frame))
             self._memo_t = t
         return self._memo
+
+
+# --- Plan feasibility (ERRATA R6) -------------------------------------------------------------------
+
+QUINTIC_PEAK_VELOCITY = 15.0 / 8.0          # max ds/dtau of 10 tau^3 - 15 tau^4 + 6 tau^5 (at tau = 1/2)
+QUINTIC_PEAK_ACCELERATION = 10.0 / np.sqrt(3.0)   # max |d2s/dtau2| (at tau = 1/2 -+ sqrt(3)/6)
+
+
+def joint_limits(plant):
+    """(velocity, effort) limits of the URDF as the plant holds them [m/s, rad/s; N, N m].  Drake
+    clamps actuation at the effort limit but does not enforce the velocity limit."""
+    vel = np.asarray(plant.GetVelocityUpperLimits(), dtype=float)
+    eff = np.array([plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()])
+    return vel, eff
+
+
+@dataclass
+class PlanCheck:
+    """A joint plan against the joint limits, over its samples."""
+    feasible: bool
+    velocity_ratio: np.ndarray      # max |qd| / velocity limit, per joint
+    effort_ratio: np.ndarray        # max |D qdd + C qd + G| / effort limit, per joint
+    velocity_time: np.ndarray       # s, where each maximum is reached
+    effort_time: np.ndarray
+    messages: list                  # one line per violated limit
+
+    def __str__(self) -> str:
+        return "plan within the joint limits" if self.feasible else "; ".join(self.messages)
+
+
+def check_plan(plan, duration: float, model, velocity_limits, effort_limits, dt: float = 0.01) -> PlanCheck:
+    """The plan ``plan(t) -> (q, qd, qdd)`` sampled every ``dt`` over [0, duration] against the
+    velocity limits and the effort needed to follow it: the inverse dynamics of the model (arm and
+    nominal payload), D(q) qdd + C(q, qd) qd + G(q), i.e. the static load plus the inertial estimate
+    (friction and disturbance are below 100 N or N m and left out)."""
+    times = np.append(np.arange(0.0, duration, dt), duration)
+    qd_max, tau_max = np.zeros(6), np.zeros(6)
+    qd_t, tau_t = np.zeros(6), np.zeros(6)
+    for t in times:
+        q, qd, qdd = plan(t)
+        tau = np.abs(model.joint_forces(q, qd, qd, qdd))
+        a = np.abs(qd)
+        qd_t, tau_t = np.where(a > qd_max, t, qd_t), np.where(tau > tau_max, t, tau_t)
+        qd_max, tau_max = np.maximum(qd_max, a), np.maximum(tau_max, tau)
+    vr = qd_max / np.asarray(velocity_limits, dtype=float)
+    er = tau_max / np.asarray(effort_limits, dtype=float)
+    msgs = []
+    for i, name in enumerate(kin.JOINT_NAMES):
+        unit = "m/s" if kin.JOINT_IS_PRISMATIC[i] else "rad/s"
+        if vr[i] > 1.0:
+            msgs.append(f"{name}: |qd| {qd_max[i]:.4g} {unit} > limit {velocity_limits[i]:.4g} at t = {qd_t[i]:.3g} s")
+        if er[i] > 1.0:
+            unit = "N" if kin.JOINT_IS_PRISMATIC[i] else "N m"
+            msgs.append(f"{name}: |tau| {tau_max[i]:.4g} {unit} > limit {effort_limits[i]:.4g} at t = {tau_t[i]:.3g} s")
+    return PlanCheck(not msgs, vr, er, qd_t, tau_t, msgs)
+
+
+def minimum_quintic_duration(q0, q1, model, velocity_limits, effort_limits, dt: float = 0.01,
+                             tol: float = 1e-3) -> float:
+    """The shortest rest-to-rest quintic q0 -> q1 that keeps every joint within its limits [s].
+
+    The velocity limit has a closed form, T >= 15/8 max_i |q1_i - q0_i| / v_i; the effort limit is
+    found by bisection on ``check_plan`` above it (the inertial part falls as 1 / T^2)."""
+    d = np.abs(np.asarray(q1, dtype=float) - np.asarray(q0, dtype=float))
+    T_v = QUINTIC_PEAK_VELOCITY * float(np.max(d / np.asarray(velocity_limits, dtype=float)))
+
+    def ok(T):
+        r = check_plan(lambda t: quintic(t, q0, q1, T), T, model, np.full(6, np.inf), effort_limits, dt)
+        return r.feasible
+
+    if ok(T_v):
+        return T_v
+    lo, hi = T_v, 2.0 * T_v
+    while not ok(hi):
+        lo, hi = hi, 2.0 * hi
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
