@@ -12,17 +12,19 @@ def force_law(F_d, F_e, K_fp):
     return F_d + K_fp * (F_d - F_e)
 
 
-PAPER_TASK_S = (1.0, 1.0, 0.0, 1.0, 0.0, 1.0)
-"""Eq. (26)'s selection in task space (ERRATA R3; docs/readings.md section 1), on
-y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis.  The paper's force joints are the lift
-(1), the luff (2) and the wrist (6).  J_y's lift column is exactly e_z for every q (the lift moves
-the tool vertically and nothing else) and the luff's is l e_z + e_theta_x (l = q45 + a6 at home):
-both drive the vertical direction, z.  The wrist's column is e_theta_a - a6 e_x, and of a unit
-theta_a with the tool point held the wrist makes (q45 + a6) / q45 = 1.1 of it: the tool yaw.  The
-remaining combination of lift and luff, theta_x (the boom's pitch at a fixed tool height), has no
-force to regulate (F_e and F_d are a point force at the tool: their task image [F; 0, 0, 0] has no
-theta_x component) and carries the boom's weight, so it stays under position control.  The
-position joints (slew, telescope 1 and 2) drive x, y and sigma."""
+PAPER_TASK_S = (1.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+"""Eq. (26)'s selection in task space (ERRATA R3; docs/readings.md section 1.4), on
+y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis: the task image of the paper's force
+joints, the lift (1), the luff (2) and the wrist (6).  J_y's lift column is exactly e_z for every q,
+the luff's is l e_z + e_theta_x (l = q45 + a6), so the two span {z, theta_x}; the wrist's is
+e_theta_a - a6 e_x, and a unit theta_a with the tool point held is 1.12 wrist and -0.12 slew.  The
+position joints (slew, telescope 1 and 2) span {x, y, sigma}.  Force control along z, theta_x and
+theta_a; position control along x, y and sigma."""
+
+R3_TASK_S = (1.0, 1.0, 0.0, 1.0, 0.0, 1.0)
+"""ERRATA R3's reading: force control along z and theta_a only, the boom's pitch theta_x kept under
+position control.  Equal to PAPER_TASK_S at the paper's Lambda = 1e-4; with Lambda = 40 and the lift
+starting on its lower stop (the paper's home) it lets z run away (docs/readings.md sections 1.4, 8)."""
 
 MIXING = ("literal", "additive", "task", "task_additive")
 

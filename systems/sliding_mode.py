@@ -141,7 +141,8 @@ class SlidingModeController(LeafSystem):
 
     ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring).
     ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis
-    (default systems.force.PAPER_TASK_S: force control along z and theta_a).
+    (default systems.force.PAPER_TASK_S: force control along z, theta_x and theta_a, the task image
+    of the paper's force joints 1, 2, 6; systems.force.R3_TASK_S is z and theta_a only).
     """
 
     def __init__(self, model: ArmModel, law: str = "ipsmc", params: ReachingLawParams | None = None,

@@ -11,7 +11,7 @@ import pytest
 from heavyarm.diagrams.recipe.plant import make_model_plant
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems.dynamics import ArmModel
-from heavyarm.systems.force import PAPER_TASK_S, hybrid_task_force
+from heavyarm.systems.force import PAPER_TASK_S, R3_TASK_S, hybrid_task_force
 from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
 from heavyarm.systems.sliding_mode import scaled_reaching_law, task_space_law, unit_scales
 
@@ -109,8 +109,10 @@ def test_hybrid_task_force_selects_feedback_and_force_loop():
     F_model = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
     F_reach = np.array([10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
     F_f, F_d = np.array([7.0, 8.0, 4100.0]), np.array([5.0, 6.0, 4000.0])
-    # position axes x, y, theta_x, sigma: model + reaching; force axes z, theta_a: model + (F_f - F_d)
+    # position axes x, y, sigma: model + reaching; force axes z, theta_x, theta_a: model + (F_f - F_d)
     assert np.allclose(hybrid_task_force(F_model, F_reach, F_f, F_d, S, "task"),
+                       [11.0, 22.0, 3.0 + 100.0, 4.0, 5.0, 66.0])
+    assert np.allclose(hybrid_task_force(F_model, F_reach, F_f, F_d, np.array(R3_TASK_S), "task"),
                        [11.0, 22.0, 3.0 + 100.0, 44.0, 5.0, 66.0])
     assert np.allclose(hybrid_task_force(F_model, F_reach, F_f, F_d, S, "task_additive"),
                        [11.0, 22.0, 33.0 + 100.0, 44.0, 55.0, 66.0])
@@ -118,15 +120,16 @@ def test_hybrid_task_force_selects_feedback_and_force_loop():
         hybrid_task_force(F_model, F_reach, F_f, F_d, S, "joint")
 
 
+@pytest.mark.parametrize("S", [PAPER_TASK_S, R3_TASK_S])
 @pytest.mark.parametrize("scale", ["force", "inertia"])
 @pytest.mark.parametrize("mixing", ["task", "task_additive"])
-def test_task_space_law_with_selection_equals_eq26_assembled(model, scale, mixing):
+def test_task_space_law_with_selection_equals_eq26_assembled(model, scale, mixing, S):
     """The controller's one-update eq. (26) equals hybrid_task_force on eq. (10)'s matrices.
     Catches: S applied where I - S belongs (or the reverse) inside the controller; the Lambda terms
     left on the force axes in ``task`` mode; the force feedback mapped through the wrong Jacobian
     rows; with W = D_y, the selection applied after D_y instead of before."""
     Lambda = np.array([3.0, 4.0, 5.0, 2.0, 6.0, 7.0])
-    S = np.array(PAPER_TASK_S)
+    S = np.array(S)
     rho = make_reaching_law("ipsmc", ReachingLawParams())
     for _ in range(3):
         q, v, y_d, ydot_d, yddot_d = random_case()
@@ -193,7 +196,8 @@ def test_force_axes_are_the_task_image_of_the_paper_force_joints():
     made mostly by the wrist; x, y and sigma are made by the position joints (slew and telescopes)
     plus, for x, a wrist counter-rotation that keeps theta_a."""
     S = np.array(PAPER_TASK_S)
-    assert list(np.flatnonzero(S == 0)) == [2, 4]       # z and theta_a
+    assert list(np.flatnonzero(S == 0)) == [2, 3, 4]    # z, theta_x and theta_a
+    assert list(np.flatnonzero(np.array(R3_TASK_S) == 0)) == [2, 4]
     Ji = np.linalg.inv(kin.task_jacobian(kin.Q_HOME))
     assert np.allclose(Ji[[0, 1, 5], 1], 0.0, atol=1e-12)      # at home a unit y moves no force joint
     l = kin.Q45_HOME + kin.A6
