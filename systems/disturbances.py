@@ -12,7 +12,7 @@ no physical disturbance has.  ``sign_form`` chooses how sign(qd) is evaluated:
 v0 = ``sign_velocity`` (default 1e-3 m/s or rad/s, the friction's velocity scale).  A joint is "at
 rest" when the term itself could reverse its velocity within one 1 ms step: |qd| < a dt with
 a = 10 N / m_eff, which is below 1e-4 (m/s, rad/s) for every joint of this arm (the lightest, the
-wrist with the payload, has about 700 kg m^2: 1.4e-5 rad/s per step).  v0 = 1e-3 sits a decade
+wrist with the payload, has D_66 = 1013 kg m^2: 1e-5 rad/s per step).  v0 = 1e-3 sits a decade
 above that and two decades below the plan's velocities (q4 peaks at 1.5 m/s), and it keeps the
 explicit term's stiffness 10 / v0 far inside the step's stability limit 2 m_eff / dt.
 
