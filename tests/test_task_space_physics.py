@@ -213,3 +213,40 @@ def test_force_axes_are_the_task_image_of_the_paper_force_joints():
         # a unit y is the telescope's: the lift and wrist only correct for the luff's tilt (tan 5 deg at |q2 - pi| = 5 deg)
         assert abs(Ji[3, 1] + Ji[4, 1]) > 0.95 and np.abs(Ji[[0, 1, 5], 1]).max() <= 1.001 * np.tan(np.radians(5.0))
         assert np.allclose(Ji[[0, 1, 2, 5], 5], 0.0, atol=1e-12)  # sigma only splits the telescope
+
+
+def test_controller_computes_eq26_in_its_update(model):
+    """The LeafSystem in task mode: ports F_f and F_d, the held order (tau, s, F_p), and its tau equal
+    to task_space_law with dF = F_f - F_d and the unit boundary.  Catches F_d - F_f (the force
+    feedback with the wrong sign), the ports crossed, and the held vector in another order than
+    ``held_names`` says (the recipe demultiplexes it by that order)."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from heavyarm.systems.sliding_mode import SlidingModeController
+    q, v, y_d, ydot_d, yddot_d = random_case()
+    F_f, F_d = np.array([3.0, -2.0, 4150.0]), np.array([1.0, 1.0, 4000.0])
+    Lambda = 2.0
+    b = DiagramBuilder()
+    smc = b.AddSystem(SlidingModeController(model, "ipsmc", ReachingLawParams(), Lambda, 1e-3, "force", units="mm",
+                                            mixing="task"))
+    assert smc.held_names == ("tau", "s", "F_p")
+    for name, value in (("x_d", y_d), ("xdot_d", ydot_d), ("xddot_d", yddot_d), ("state", np.r_[q, v]),
+                        ("F_f", F_f), ("F_d", F_d)):
+        b.Connect(b.AddSystem(ConstantVectorSource(value)).get_output_port(), smc.GetInputPort(name))
+    sim = Simulator(b.Build())
+    sim.Initialize()
+    ctx = smc.GetMyContextFromRoot(sim.get_context())
+    held = smc.GetOutputPort("held").Eval(ctx)
+    rho = scaled_reaching_law(make_reaching_law("ipsmc", ReachingLawParams()), "mm", "force")
+    tau, s, J = task_space_law(model, q, v, y_d, ydot_d, yddot_d, np.full(6, Lambda), rho, "force",
+                               S=np.array(PAPER_TASK_S), dF=F_f - F_d, mixing="task")
+    assert np.allclose(held[:6], tau, rtol=1e-12, atol=1e-9)
+    assert np.allclose(held[6:12], s, rtol=1e-12, atol=1e-15)
+    assert np.allclose(held[12:18], np.linalg.solve(J.T, tau), rtol=1e-9, atol=1e-6)
+    assert np.allclose(smc.GetOutputPort("tau").Eval(ctx), held[:6])
+    # the force feedback really enters: 150 N along z changes the command by J_z^T 150
+    tau0, _, _ = task_space_law(model, q, v, y_d, ydot_d, yddot_d, np.full(6, Lambda), rho, "force",
+                                S=np.array(PAPER_TASK_S), dF=np.zeros(3), mixing="task")
+    assert np.allclose(held[:6] - tau0, J[2] * 150.0, rtol=1e-9, atol=1e-6)
