@@ -60,8 +60,12 @@ CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be 
     "controller_model.link_mass_scales": lambda v: [1.0, 1.0, 1.0, 1.3, 1.0, 1.0],
     "plant.boom.sizing_extension": lambda v: 0.5,
     "plant.boom.damping_ratio": lambda v: 0.2,
+    "sliding_mode.units": lambda v: "si" if v == "mm" else "mm",
+    "disturbance.sign_form": lambda v: "sign" if v != "sign" else "tanh",
+    "force.task_selection": lambda v: [1.0] * 6,
 }
 FLEXIBLE_ONLY = ("plant.boom.damping_ratio", "plant.boom.youngs_modulus", "plant.boom.sizing_extension")
+JOINT_MIXING_ONLY = ("force.selection",)            # the joint selection acts only under joint mixing
 
 
 def _changed(key, value):
@@ -100,7 +104,11 @@ def _baseline(controller):
 
 @pytest.mark.parametrize("key", KEYS)
 def test_changing_the_field_changes_the_run(key):
-    base = _set(BASE, "plant.boom.model", "flexible") if key in FLEXIBLE_ONLY else BASE   # inert when rigid
+    base = BASE
+    if key in FLEXIBLE_ONLY:                           # inert on the rigid arm
+        base = _set(BASE, "plant.boom.model", "flexible")
+    if key in JOINT_MIXING_ONLY:
+        base = _set(BASE, "force.mixing", "additive")
     value = dict(_leaves(base))[key]
     changed = _set(base, key, _changed(key, value))
     assert changed != base

@@ -113,7 +113,7 @@ def test_every_controller_logs_the_same_named_signals(controller):
     names = {st.diagram.GetSystems()[i].get_name() for i in range(len(st.diagram.GetSystems()))}
     assert {"plan", "force_sensor", "saturation"} <= names
     if controller in ("ipsmc", "power", "sign"):
-        assert {"impedance", "force_loop", "position_loop", "mixer"} <= names
+        assert {"impedance", "force_loop", "position_loop"} <= names          # eq. 26 inside the loop (task mixing)
 
 
 def test_payload_weight_reaches_the_plant():

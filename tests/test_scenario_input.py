@@ -109,17 +109,21 @@ def test_a_name_is_a_package_scenario_and_a_path_needs_a_separator_or_suffix(tmp
 # ---------------------------------------------------------------------------------------------------------
 # Layers and overrides
 
-VARIANTS = {   # the keys each variant changes against paper (besides name and description)
+VARIANTS = {   # the keys each variant changes against its base (besides name and description)
     "paper_tuned": {"sliding_mode.Lambda"},
     "paper_cubic": {"duration", "trajectory.kind"},
+    "paper_si": {"trajectory.plan_duration", "disturbance.sign_form", "sliding_mode.units", "force.mixing",
+                 "force.sensor_filter"},
     "paper_si_literal": {"impedance.M_d", "impedance.B_d", "impedance.K_d"},
 }
+BASES = {"paper_si_literal": "paper_si"}
 
 
 @pytest.mark.parametrize("name", sorted(VARIANTS))
 def test_variants_are_overrides_of_paper(name):
     raw = yaml.safe_load((SCENARIO_DIR / f"{name}.yaml").read_text())
-    assert raw["base"] == "paper"
+    base = load_scenario(BASES.get(name, "paper"))
+    assert raw["base"] == BASES.get(name, "paper")
     leaves = {k for k, _ in S._walk(load_scenario(name))}
     written = set()
 
@@ -128,7 +132,7 @@ def test_variants_are_overrides_of_paper(name):
             (collect(v, f"{prefix}{k}.") if isinstance(v, dict) else written.add(f"{prefix}{k}"))
     collect(raw)
     assert written - {"base", "name", "description"} == VARIANTS[name] and written <= leaves | {"base"}
-    a, b = flat(PAPER), flat(load_scenario(name))
+    a, b = flat(base), flat(load_scenario(name))
     assert {k for k in a if a[k] != b[k]} == VARIANTS[name] | {"name", "description"}
     assert PAPER.description not in b["description"]                 # no drifting copy of paper's text
     assert "quintic joint plan from q_init" not in load_scenario("paper_cubic").description

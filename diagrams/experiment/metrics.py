@@ -72,6 +72,8 @@ class Metrics:
     force_error: ForceError | None
     saturation_share: float        # share of samples with at least one actuator beyond its limit
     chattering_hf_cutoff_hz: float = HF_CUTOFF
+    lyapunov: dict | None = None   # bound (40) on the log (sliding-mode runs; simulation.lyapunov_summary)
+    plan_feasible: bool | None = None   # the plan within the joint velocity and effort limits
 
     def to_dict(self) -> dict:
         """Plain data for metrics.json."""
@@ -117,7 +119,9 @@ def compute_metrics(result) -> Metrics:
         force = ForceError(float(np.sqrt(np.mean(np.sum(ferr ** 2, axis=1)))),
                            float(np.max(np.linalg.norm(ferr, axis=1))))
     return Metrics(result.success, result.message, float(t[-1]) if len(t) else 0.0, tracking, after,
-                   chattering, index, force, float(result["saturated"].any(axis=1).mean()))
+                   chattering, index, force, float(result["saturated"].any(axis=1).mean()),
+                   lyapunov=result.lyapunov,
+                   plan_feasible=None if result.plan_check is None else bool(result.plan_check["feasible"]))
 
 
 def improvement(metric_ours: float, metric_theirs: float) -> float:

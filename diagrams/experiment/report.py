@@ -27,16 +27,19 @@ CLAIMS = {   # section 4, for the proposed controller (errors in m)
 def save_series(result: RunResult, path: Path) -> None:
     """Every logged signal of ``result``, its sample times and actuator limits, as a compressed npz
     (plain arrays only: it loads without pickle)."""
-    np.savez_compressed(path, t=result.t, limits=result.limits, **result.signals)
+    extra = {k: json.dumps(getattr(result, k)) for k in ("lyapunov", "plan_check") if getattr(result, k) is not None}
+    np.savez_compressed(path, t=result.t, limits=result.limits, **extra, **result.signals)
 
 
 def load_series(path: Path) -> RunResult:
     """A RunResult (signals, limits; no metrics) from a file of ``save_series``."""
     from heavyarm.diagrams.recipe.figure5 import SIGNALS
     data = np.load(path, allow_pickle=False)
-    signals = {k: data[k] for k in data.files if k not in ("t", "limits")}
+    extra = {k: json.loads(str(data[k])) for k in ("lyapunov", "plan_check") if k in data.files}
+    signals = {k: data[k] for k in data.files if k not in ("t", "limits", "lyapunov", "plan_check")}
+    units = {n: SIGNALS[n][1] if n in SIGNALS else ("",) for n in signals}
     return RunResult("", Path(path).stem.replace("series_", ""), data["t"], signals,
-                     {n: SIGNALS[n][0] for n in signals}, {n: SIGNALS[n][1] for n in signals}, data["limits"])
+                     {n: SIGNALS[n][0] if n in SIGNALS else (n,) for n in signals}, units, data["limits"], **extra)
 
 
 def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:

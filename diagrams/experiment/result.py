@@ -31,6 +31,8 @@ class RunResult:
     wall_time: float = 0.0
     realtime_factor: float = 0.0
     metrics: object = None
+    plan_check: dict = None     # the plan against the joint limits (simulation.plan_check)
+    lyapunov: dict = None       # bound (40) on the log, sliding-mode runs (simulation.lyapunov_summary)
     _derived: dict = field(default_factory=dict, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:

@@ -23,6 +23,7 @@ from heavyarm.diagrams.recipe.boom import BoomConfig
 from heavyarm.diagrams.recipe.parts import PlantConfig
 from heavyarm.diagrams.recipe.plant import ArmBody
 from heavyarm.systems.disturbances import DisturbanceParams
+from heavyarm.systems.force import PAPER_TASK_S
 from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
 from heavyarm.systems.reaching_laws import ReachingLawParams
 
@@ -56,14 +57,17 @@ class Impedance:
 class SlidingMode:
     Lambda: float = 1e-4            # 1/s, sliding-surface slope (eq. 15; ERRATA E5)
     reaching_scale: str = "force"   # "force" (eq. 24 as printed) or "inertia" (W = D_y)
+    units: str = "mm"               # the paper's numbers read in its N-mm-s ("mm") or in SI ("si") (ERRATA R1)
     laws: ReachingLawParams = field(default_factory=ReachingLawParams)
 
 
 @dataclass
 class ForceLoop:
     K_fp: float = 0.5               # force feedback gain of eq. 25, dimensionless
-    selection: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0])  # 1 = position joint
-    mixing: str = "additive"        # "additive" or "literal" eq. 26 (systems.force.selection_mix)
+    selection: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0])  # joint S (1 = position)
+    task_selection: list[float] = field(default_factory=lambda: list(PAPER_TASK_S))  # task S on [x y z th_x th_a sigma]
+    mixing: str = "task"            # eq. 26: "task" or "task_additive" (task_selection; ERRATA R3), or the joint
+                                    # readings "additive" and "literal" (selection; docs/errata.md P4)
     sensor_filter: float = 0.0      # s, first-order filter of F_e (0: none)
 
 
@@ -103,6 +107,7 @@ BOUNDS = {
     "disturbance.periodic_frequency": (0.0, 1e4, True, True, "rad/s"),
     "disturbance.noise_std": (0.0, 1e6, True, True, "N or N m"),
     "disturbance.scale": (0.0, 100.0, True, True, ""),
+    "disturbance.sign_velocity": (0.0, 1.0, False, True, "m/s or rad/s"),
     "impedance.M_d": (0.0, 1e7, False, True, "kg"),
     "impedance.B_d": (0.0, 1e9, True, True, "N s/m"),
     "impedance.K_d": (0.0, 1e10, False, True, "N/m"),
@@ -129,8 +134,10 @@ CHOICES = {
     "plant.boom.model": BoomConfig.CHOICES["model"],
     "trajectory.kind": ("quintic", "cubic"),
     "sliding_mode.reaching_scale": ("force", "inertia"),
+    "sliding_mode.units": ("mm", "si"),
+    "disturbance.sign_form": ("sign", "tanh", "threshold"),
     "sliding_mode.laws.nfal_variant": ("printed", "continuous"),
-    "force.mixing": ("additive", "literal"),
+    "force.mixing": ("task", "task_additive", "additive", "literal"),
     "disturbance.periodic_where": ("joints123", "cartesian"),
 }
 MAX_TEXT = 10_000               # characters of a description
@@ -443,9 +450,10 @@ def validate(s: Scenario, where="<scenario>") -> None:
             block.check(key)
         except ValueError as exc:       # the block's own message: "<key> = <value>: <why>"
             raise ScenarioError(f"{label(str(exc).split(' = ')[0])}: {exc}") from None
-    sel = s.force.selection
-    if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
-        bad("force.selection", sel, "must be six entries of 0 or 1")
+    for key in ("selection", "task_selection"):
+        sel = getattr(s.force, key)
+        if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
+            bad(f"force.{key}", sel, "must be six entries of 0 or 1")
     for key in ("q_init", "q_end"):
         q = getattr(s.trajectory, key)
         if len(q) != 6:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 
 import numpy as np
@@ -9,8 +10,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
-from heavyarm.diagrams.recipe.figure5 import SIGNALS, build
-from heavyarm.diagrams.recipe.parts import set_initial_state
+from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_of
+from heavyarm.diagrams.recipe.parts import model_plant, set_initial_state
+from heavyarm.systems.dynamics import ArmModel
+from heavyarm.systems.stability import lyapunov_check
+from heavyarm.systems.trajectory import check_plan, joint_limits
 from heavyarm.systems.kinematics import Q_LOWER, Q_UPPER
 
 LIMIT_SLACK = 1e-3          # m or rad beyond Table 1's range that counts as leaving it
@@ -96,5 +100,45 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
         columns={n: SIGNALS[n][0] for n in signals}, units={n: SIGNALS[n][1] for n in signals},
         limits=station.limits, success=monitor.reason is None, message=monitor.reason or "finished",
         wall_time=wall, realtime_factor=t_end / wall if wall > 0 else float("inf"))
+    result.plan_check = plan_check(scenario)
+    if controller in SLIDING_MODE and len(times):
+        result.lyapunov = lyapunov_summary(scenario, result)
     result.metrics = compute_metrics(result)
     return result
+
+
+@functools.lru_cache(maxsize=8)
+def _model(belief_yaml: str):
+    from heavyarm.diagrams.recipe.plant import ArmBody
+    from pydrake.common.yaml import yaml_load_typed
+    return ArmModel(model_plant(yaml_load_typed(schema=ArmBody, data=belief_yaml)))
+
+
+def _belief_model(scenario):
+    from pydrake.common.yaml import yaml_dump_typed
+    return _model(yaml_dump_typed(scenario.controller_model))
+
+
+def plan_check(scenario) -> dict:
+    """The scenario's plan against the joint velocity and effort limits (ERRATA R6), on the
+    controllers' model: {"feasible": bool, "messages": [...], "velocity_ratio": [...], "effort_ratio": [...]}."""
+    model = _belief_model(scenario)
+    vel, eff = joint_limits(model.plant)
+    T = scenario.trajectory.plan_duration if scenario.trajectory.kind == "quintic" else scenario.duration
+    c = check_plan(plan_of(scenario), T, model, vel, eff)
+    return {"feasible": c.feasible, "messages": list(c.messages),
+            "velocity_ratio": [float(x) for x in c.velocity_ratio], "effort_ratio": [float(x) for x in c.effort_ratio]}
+
+
+def lyapunov_summary(scenario, result, after: float = 1.0) -> dict:
+    """Bound (40) on the run's log (issue 11 item 5): V(t) = 1/2 s^T D_x s in the law's units on the
+    controllers' model, against eps sigma phi / (2 lambda) with lambda = lambda_min(K) / lambda_max(D_x),
+    K = k1 + k2 (systems.stability).  Adds the signal ``V`` to ``result`` and returns the summary."""
+    p, sm = scenario.sliding_mode.laws, scenario.sliding_mode
+    check = lyapunov_check(_belief_model(scenario), result.t, result["state"][:, :6], result["s"], p.eps, p.phi,
+                           p.k1 + p.k2, sm.units, sm.reaching_scale, after=after)
+    result.signals["V"] = check.V[:, None]
+    result.columns["V"], result.units["V"] = ("V",), ("J" if sm.units == "si" else "N mm",)
+    return {"bound": float(check.bound), "bound_n_axes": float(check.bound_n), "lambda": float(check.lam),
+            "V_max_after_1s": float(check.V_max_after), "holds": bool(check.holds), "holds_n_axes": bool(check.holds_n),
+            "s_bound": float(check.s_bound), "tightness": float(check.tightness)}

@@ -19,7 +19,7 @@ from heavyarm.diagrams.recipe.arm import effort_limits
 from heavyarm.systems import trajectory
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.kinematics import JOINT_NAMES
-from heavyarm.systems.sliding_mode import SlidingModeController
+from heavyarm.systems.sliding_mode import TASK_MIXING, SlidingModeController
 
 SLIDING_MODE = ("ipsmc", "power", "sign")
 HYBRID = SLIDING_MODE
@@ -68,20 +68,26 @@ def plan_of(s):
 
 
 def position_law(s, controller: str):
-    """The position loop of ``controller`` on the controllers' model of the arm (eqs. 14-24).
+    """The position loop of ``controller`` on the controllers' model of the arm (eqs. 14-24, and for
+    the hybrid laws under a task-space mixing also eq. 26, in the same update).
 
-    The sliding-mode laws use the scenario's reaching law and Lambda; the impedance baseline is the
-    same task-space loop with a linear law at ``baselines.omega_n`` (critically damped, W = D_y).
+    The sliding-mode laws use the scenario's reaching law, its unit reading and Lambda; the impedance
+    baseline is the same task-space loop with a linear law at ``baselines.omega_n`` (critically
+    damped, W = D_y).  Every model is ``controller_model`` (arm and payload), except under the joint
+    "additive" mixing, whose reading takes the payload out of the position loop (docs/errata.md P4).
     """
-    dt = s.time_step
+    dt, mixing = s.time_step, s.force.mixing
     hybrid = controller in HYBRID
     belief = s.controller_model
-    if hybrid and s.force.mixing == "additive":      # P4: the force loop carries the payload
+    if hybrid and mixing == "additive":
         belief = dataclasses.replace(belief, payload_weight=0.0)
     model = ArmModel(parts.model_plant(belief))
     if hybrid:
-        return SlidingModeController(model, controller, s.sliding_mode.laws, s.sliding_mode.Lambda, dt,
-                                     s.sliding_mode.reaching_scale, output_F_p=False, force_input=True)
+        sm = s.sliding_mode
+        return SlidingModeController(model, controller, sm.laws, sm.Lambda, dt, sm.reaching_scale, output_F_p=False,
+                                     force_input=True, units=sm.units,
+                                     mixing=mixing if mixing in TASK_MIXING else None,
+                                     task_selection=s.force.task_selection)
     w = s.baselines.omega_n
     return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w)
 
@@ -118,10 +124,15 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     else:
         x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e)
         F_f = parts.add_force_loop(builder, s.force.K_fp, plan.F_d, F_e) if controller in HYBRID else None
-        position = parts.add_position_loop(builder, position_law(s, controller), x_d, state, F_f)
-        tau_cmd = position.tau_p
-        if F_f is not None:
+        task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
+        position = parts.add_position_loop(builder, position_law(s, controller), x_d, state, F_f,
+                                           plan.F_d if task_mixing else None)
+        if task_mixing:                 # eq. 26 in task space, inside the position loop's update
+            tau_cmd = position.tau
+        elif F_f is not None:           # eq. 26 on joints (the earlier readings)
             tau_cmd = parts.add_mixer(builder, s.force.selection, s.force.mixing, position.tau_p, position.tau_f)
+        else:
+            tau_cmd = position.tau_p
         signals.update(x_d=x_d.x_d, s=position.s)
     tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)

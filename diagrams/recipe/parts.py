@@ -151,12 +151,14 @@ def add_force_loop(builder, K_fp: float, F_d, F_e):
     return gain.get_output_port()
 
 
-def add_position_loop(builder, controller, x_d, state, F_f=None):
+def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None):
     """Eqs. (14)-(24): the sliding-mode position loop ``controller`` (a SlidingModeController).
 
-    Its periodic update also maps F_f through the Jacobian it has just computed (tau_f = J_v^T F_f,
-    eq. 26), and its held outputs are one state port that Drake reads without a Python call.
-    Returns ports tau_p (6), s (6) and, with F_f, tau_f (6).
+    Its periodic update also does eq. 26 with the Jacobian it has just computed: in task space when
+    the controller has a task mixing (it then reads F_f and F_d and returns the whole command tau), or
+    on joints by mapping F_f (tau_f = J_v^T F_f, mixed by ``add_mixer``).  Its held outputs are one
+    state port that Drake reads without a Python call.
+    Returns ports s (6) and either tau (6, task mixing) or tau_p (6) and, with F_f, tau_f (6).
     """
     smc = _named(builder, controller, "position_loop")
     for name in ("x_d", "xdot_d", "xddot_d"):
@@ -164,6 +166,8 @@ def add_position_loop(builder, controller, x_d, state, F_f=None):
     builder.Connect(state, smc.GetInputPort("state"))
     if F_f is not None:
         builder.Connect(F_f, smc.GetInputPort("F_f"))
+    if F_d is not None:
+        builder.Connect(F_d, smc.GetInputPort("F_d"))
     held = _named(builder, Demultiplexer(6 * len(smc.held_names), 6), "position_loop_outputs")
     builder.Connect(smc.GetOutputPort("held"), held.get_input_port())
     return SimpleNamespace(**{name: held.get_output_port(i) for i, name in enumerate(smc.held_names)})

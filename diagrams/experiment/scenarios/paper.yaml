@@ -1,10 +1,13 @@
-# Section 4 of the paper, with the ambiguous items read as ERRATA.md says (E1-E7).
+# Section 4 of the paper in one consistent reading (docs/errata.md E1-E7, R1-R6; docs/readings.md).
 name: paper
 description: >-
-  Section 4: quintic joint plan from q_init to q_end over 8 s (E4), then hold; 4000 N payload;
-  f_dis on every joint, its 3-vector on joints 1-3 (E6); f_v = 0.1, f_s = 0.5; the paper's impedance
-  and IPSMC parameters, Lambda = 1e-4 (E5), eq. 24 as printed (reaching term in newtons); the
-  impedance parameters in the paper's N-mm-s units.
+  Section 4, read in one unit system: every parameter the paper gives (the sliding surface and
+  reaching law, the impedance) in its own N-mm-s units, converted at one boundary (R1); every
+  controller's model is the whole nominal arm with its 4000 N payload (R2); the selection of eq. 26
+  in task space, the paper's force joints 1, 2, 6 read as force control along z, theta_x and the tool
+  yaw (R3); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter (R4); eq. 12
+  on the plan and K_fp = 0.5 (R5); the quintic plan q_init -> q_end over 8.25 s, the shortest inside
+  the joints' velocity limits (R6), then hold; Lambda = 1e-4 as printed (E5).
 duration: 10.0
 time_step: 0.001
 seed: 0
@@ -16,13 +19,15 @@ trajectory:
   # q6 = -pi/2 (E1: the printed -pi is outside Table 1's range)
   q_init: [0.0, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
   q_end: [0.0, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
-  plan_duration: 8.0
+  plan_duration: 8.25   # R6: 8 s asks 1.542 m/s of q4 (limit 1.5 m/s); 8.225 s is the shortest feasible
 disturbance:
   enabled: true
   sign_gain: 10.0
   viscous_gain: 8.0
   periodic_amplitude: 20.0
   periodic_where: joints123
+  sign_form: tanh        # R4: sign(qdot) as tanh(qdot / v0); the literal sign flips every step at rest
+  sign_velocity: 0.001
 # M_d = 1, B_d = 100, K_d = 400 in the paper's own units (N, mm, s; Table 1 and q are in mm):
 # 1 N s^2/mm = 1000 kg, 100 N s/mm = 1e5 N s/m, 400 N/mm = 4e5 N/m.  The poles (-4.17, -95.8, E7)
 # do not depend on the reading.  Read in SI (1 kg, 100 N s/m, 400 N/m), a 5 N force error asks for
@@ -31,7 +36,11 @@ impedance: {M_d: 1000.0, B_d: 100000.0, K_d: 400000.0}
 sliding_mode:
   Lambda: 0.0001
   reaching_scale: force
+  units: mm              # R1: s in mm/s into the law, the reaching force in N (N mm -> N m on rotations)
   laws: {eps: 35.0, alpha1: 0.25, alpha2: 0.5, mu: 0.01, phi: 0.1, k1: 5.0, beta1: 3.0, k2: 5.0, beta2: 2.0,
          power_alpha: 0.5}
-force: {K_fp: 0.5, selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0], mixing: additive}
+# R3: S on the task coordinates [x, y, z, theta_x, theta_a, sigma] (1 = position); R5: K_fp = 0.5 is
+# not in the paper (the loop is stable for K_fp < 3.5, docs/readings.md); sensor filter 1/(2 pi 50 Hz).
+force: {K_fp: 0.5, mixing: task, task_selection: [1.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0], sensor_filter: 0.00318}
 baselines: {omega_n: 10.0}
