@@ -229,6 +229,21 @@ def _bench(args) -> int:
     return EXIT_OK
 
 
+def _ablation(args) -> int:
+    from heavyarm.diagrams.experiment.ablation import STEPS, run_ablation, write_ablation
+    from heavyarm.diagrams.experiment.output import check_folder
+    from heavyarm.diagrams.experiment.scenario import check_memory, load_scenario
+    out = check_folder(args.out, make_parent=True)
+    base = load_scenario("paper_si", overrides={"duration": args.duration} if args.duration else None)
+    check_memory(base, 1, "--duration" if args.duration else "paper_si")
+    progress = Progress()
+    rows = run_ablation(duration=args.duration, progress=progress)
+    progress.say(f"  {len(STEPS)} steps run; writing the ablation ...")
+    write_ablation(rows, out)
+    print(f"wrote {out}/ablation.md")
+    return EXIT_OK
+
+
 def _diagram(args) -> int:
     from heavyarm.diagrams.experiment.diagram import write_diagram
     scenario = load_args_scenario(args)
@@ -275,6 +290,11 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--controller", default="ipsmc", choices=CONTROLLERS)
     d.add_argument("--out", help="file name without suffix (default <scenario>_<controller>)")
     d.set_defaults(func=_diagram)
+    a = sub.add_parser("ablation", help="every reading of the paper one at a time, every controller; "
+                       "writes reports/ablation/", epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    a.add_argument("--out", default="reports/ablation", help="output folder: new, or an earlier heavyarm report")
+    a.add_argument("--duration", type=float, help="simulate this long instead of 10 s [s]")
+    a.set_defaults(func=_ablation)
     b = sub.add_parser("bench", help="real-time factors against the all-C++ anchor; writes reports/benchmark.*")
     b.add_argument("--repeat", type=int, default=3, help=f"{REPEAT_RANGE[0]} to {REPEAT_RANGE[1]} (default 3)")
     b.add_argument("--out", default="reports")
