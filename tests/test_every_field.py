@@ -63,6 +63,9 @@ CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be 
     "sliding_mode.units": lambda v: "si" if v == "mm" else "mm",
     "disturbance.sign_form": lambda v: "sign" if v != "sign" else "tanh",
     "force.task_selection": lambda v: [1.0] * 6,
+    "plant.sensors.delay_steps": lambda v: 2,
+    "plant.actuators.time_constant": lambda v: 0.02,
+    "plant.actuators.rate_limit": lambda v: 0.5,
 }
 FLEXIBLE_ONLY = ("plant.boom.damping_ratio", "plant.boom.youngs_modulus", "plant.boom.sizing_extension")
 JOINT_MIXING_ONLY = ("force.selection",)            # the joint selection acts only under joint mixing

@@ -164,3 +164,35 @@ def test_the_weld_reads_the_plants_payload_weight_at_rest(weight):
     sim.AdvanceTo(0.05)
     F = d.GetOutputPort("F_e").Eval(sim.get_context())
     assert F == pytest.approx([0.0, 0.0, weight], abs=1e-6 * weight)
+
+
+def test_actuator_lag_follows_the_first_order_step_response_and_the_rate_limit():
+    """T_a y' + y = u sampled exactly (1 - exp(-t/T_a)), and a ramp of r_max when the limit binds."""
+    from heavyarm.systems.actuators import ActuatorDynamics
+    dt, T_a = 1e-3, 0.02
+    for rate, check in ((np.inf, "lag"), (50.0, "ramp")):
+        b = DiagramBuilder()
+        act = b.AddSystem(ActuatorDynamics(dt, T_a, rate, np.zeros(6)))
+        b.Connect(_const(b, np.full(6, 10.0)), act.get_input_port())
+        log = LogVectorOutput(act.get_output_port(), b, dt)
+        sim = Simulator(b.Build())
+        sim.AdvanceTo(0.1)
+        data = log.FindLog(sim.get_context())
+        t, y = data.sample_times(), data.data()[0]
+        if check == "lag":
+            assert np.allclose(y, 10.0 * (1 - np.exp(-np.round(t / dt) * dt / T_a)), atol=1e-9)
+        else:    # 50 N/s: 0.05 N per step, far below what the lag asks (about 0.5 N per step at first)
+            assert np.allclose(y, np.minimum(50.0 * np.round(t / dt) * dt, 10.0), atol=1e-9)
+
+
+def test_measurement_delay_and_noise_are_what_the_sensor_config_says():
+    s = dataclasses.replace(PAPER, duration=0.2, plant=dataclasses.replace(
+        PAPER.plant, sensors=parts.SensorConfig(position_noise_m=1e-3, delay_steps=3)))
+    from heavyarm.diagrams import simulate
+    r = simulate(s, "computed_torque")
+    true, meas = r["state"], r["state_measured"]
+    prismatic = [0, 3, 4]
+    noise = meas[3:, prismatic] - true[:-3, prismatic]          # measured(k) = true(k - 3) + noise
+    assert abs(noise.std() - 1e-3) < 1.5e-4 and abs(noise.mean()) < 2e-4
+    revolute = [1, 2, 5]
+    assert np.allclose(meas[3:, revolute], true[:-3, revolute], atol=1e-12)   # no rad noise asked for

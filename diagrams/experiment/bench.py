@@ -29,7 +29,8 @@ def realtime_factor(scenario, controller, measure_force=True) -> float:
     built = build(scenario, controller, measure_force=measure_force)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
-    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx), scenario.trajectory.q_init)
+    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx), scenario.trajectory.q_init,
+                      built.delays, ctx)
     sim.Initialize()
     start = time.perf_counter()
     sim.AdvanceTo(scenario.duration)

@@ -11,6 +11,8 @@ AXES = ("x", "y", "z")
 AFTER = 4.0                 # s: the regime the paper discusses ("after 4 s")
 HF_CUTOFF = 5.0             # Hz: chattering power is the share above this frequency
 JOINTS = ("q1", "q2", "q3", "q4", "q5", "q6")
+SETTLE_BAND = 0.01          # m: the residual vibration has settled when the tool stays within 1 cm
+FIRST_BENDING_HZ = 1.49     # Hz: the boom's first bending mode at full extension (docs/flexible_boom.md)
 
 
 def error_stats(err: np.ndarray) -> ErrorStats:
@@ -60,6 +62,54 @@ class ForceError:
 
 
 @dataclass
+class Vibration:
+    """The true tool point's residual vibration on one axis after the plan ends, and the share of the
+    tracking error above the boom's first bending frequency during the motion."""
+    peak_to_peak: float            # m, after the plan ends
+    dominant_hz: float             # Hz, the largest spectral peak of the residual (0: none)
+    settling_time: float           # s after the plan ends until |x_r - x| stays below SETTLE_BAND (inf: never)
+    hf_error_share: float          # share of the error's power above FIRST_BENDING_HZ while the plan moves
+
+
+def dominant_frequency(u: np.ndarray, dt: float) -> float:
+    """The frequency [Hz] of the largest peak of the detrended signal's spectrum (0 for a flat signal)."""
+    if len(u) < 8:
+        return 0.0
+    k = np.arange(len(u))
+    u = u - np.polyval(np.polyfit(k, u, 1), k)
+    P = np.abs(np.fft.rfft(u * np.hanning(len(u)))) ** 2
+    if P[1:].max() <= 0:
+        return 0.0
+    return float(np.fft.rfftfreq(len(u), dt)[1 + np.argmax(P[1:])])
+
+
+def settling_time(err: np.ndarray, t: np.ndarray, band: float = SETTLE_BAND) -> float:
+    """Time from t[0] until |err| stays within ``band`` [s] (0 if always within, inf if never)."""
+    out = np.flatnonzero(np.abs(err) > band)
+    if not out.size:
+        return 0.0
+    if out[-1] == len(err) - 1:
+        return float("inf")
+    return float(t[out[-1] + 1] - t[0])
+
+
+def vibration(result, dt: float) -> dict | None:
+    """Per axis ``Vibration`` of the true tool point (``RunResult.tool_position``), or None without a plan end."""
+    if result.plan_end is None:
+        return None
+    t, x, x_r = result.t, result.tool_position(), result["x_r"][:, :3]
+    after, moving = t >= result.plan_end, t < result.plan_end
+    out = {}
+    for i, ax in enumerate(AXES):
+        err = x_r[:, i] - x[:, i]
+        res = x[after, i]
+        out[ax] = Vibration(float(np.ptp(res)) if res.size else 0.0, dominant_frequency(res, dt),
+                            settling_time(err[after], t[after]) if after.any() else float("nan"),
+                            high_frequency_share(err[moving], dt, FIRST_BENDING_HZ) if moving.sum() > 4 else 0.0)
+    return out
+
+
+@dataclass
 class Metrics:
     """The metrics of one run (DESIGN.md), computed from its signals alone."""
     success: bool
@@ -73,6 +123,7 @@ class Metrics:
     saturation_share: float        # share of samples with at least one actuator beyond its limit
     chattering_hf_cutoff_hz: float = HF_CUTOFF
     lyapunov: dict | None = None   # bound (40) on the log (sliding-mode runs; simulation.lyapunov_summary)
+    vibration: dict | None = None  # axis -> Vibration of the true tool point after the plan ends
     plan_feasible: bool | None = None   # the plan within the joint velocity and effort limits
 
     def to_dict(self) -> dict:
@@ -87,6 +138,8 @@ class Metrics:
         d["tracking_after_4s"] = {k: ErrorStats(**v) if v else None for k, v in d["tracking_after_4s"].items()}
         d["chattering"] = {k: Chattering(**v) for k, v in d["chattering"].items()}
         d["force_error"] = ForceError(**d["force_error"]) if d["force_error"] else None
+        if d.get("vibration"):
+            d["vibration"] = {k: Vibration(**v) for k, v in d["vibration"].items()}
         return cls(**d)
 
 
@@ -120,7 +173,7 @@ def compute_metrics(result) -> Metrics:
                            float(np.max(np.linalg.norm(ferr, axis=1))))
     return Metrics(result.success, result.message, float(t[-1]) if len(t) else 0.0, tracking, after,
                    chattering, index, force, float(result["saturated"].any(axis=1).mean()),
-                   lyapunov=result.lyapunov,
+                   lyapunov=result.lyapunov, vibration=vibration(result, dt),
                    plan_feasible=None if result.plan_check is None else bool(result.plan_check["feasible"]))
 
 

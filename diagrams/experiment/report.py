@@ -27,7 +27,8 @@ CLAIMS = {   # section 4, for the proposed controller (errors in m)
 def save_series(result: RunResult, path: Path) -> None:
     """Every logged signal of ``result``, its sample times and actuator limits, as a compressed npz
     (plain arrays only: it loads without pickle)."""
-    extra = {k: json.dumps(getattr(result, k)) for k in ("lyapunov", "plan_check") if getattr(result, k) is not None}
+    extra = {k: json.dumps(getattr(result, k)) for k in ("lyapunov", "plan_check", "plan_end")
+             if getattr(result, k) is not None}
     np.savez_compressed(path, t=result.t, limits=result.limits, **extra, **result.signals)
 
 
@@ -35,8 +36,8 @@ def load_series(path: Path) -> RunResult:
     """A RunResult (signals, limits; no metrics) from a file of ``save_series``."""
     from heavyarm.diagrams.recipe.figure5 import SIGNALS
     data = np.load(path, allow_pickle=False)
-    extra = {k: json.loads(str(data[k])) for k in ("lyapunov", "plan_check") if k in data.files}
-    signals = {k: data[k] for k in data.files if k not in ("t", "limits", "lyapunov", "plan_check")}
+    extra = {k: json.loads(str(data[k])) for k in ("lyapunov", "plan_check", "plan_end") if k in data.files}
+    signals = {k: data[k] for k in data.files if k not in ("t", "limits", "lyapunov", "plan_check", "plan_end")}
     units = {n: SIGNALS[n][1] if n in SIGNALS else ("",) for n in signals}
     return RunResult("", Path(path).stem.replace("series_", ""), data["t"], signals,
                      {n: SIGNALS[n][0] if n in SIGNALS else (n,) for n in signals}, units, data["limits"], **extra)

@@ -33,6 +33,7 @@ class RunResult:
     metrics: object = None
     plan_check: dict = None     # the plan against the joint limits (simulation.plan_check)
     lyapunov: dict = None       # bound (40) on the log, sliding-mode runs (simulation.lyapunov_summary)
+    plan_end: float = None      # s, when the plan stops moving (the residual vibration is measured after it)
     _derived: dict = field(default_factory=dict, repr=False)
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -58,9 +59,14 @@ class RunResult:
         cols = self.columns["x_r" if name == "x_e" else name]
         return self[name][:, cols.index(column)]
 
+    def tool_position(self) -> np.ndarray:
+        """The true tool point [m] (n, 3): ``x_tool`` of a flexible boom, else x_e's position."""
+        return self.signals["x_tool"] if "x_tool" in self.signals else self["x_e"][:, :3]
+
     def tracking_error(self, axis: str) -> np.ndarray:
-        """x_r - x_e of the tool point on ``axis`` ("x", "y" or "z") [m]."""
-        return self.column("x_r", axis) - self.column("x_e", axis)
+        """x_r minus the true tool point on ``axis`` ("x", "y" or "z") [m] (``tool_position``: x_e on a
+        rigid arm, the bent boom's tool on a flexible one)."""
+        return self.column("x_r", axis) - self.tool_position()[:, AXES.index(axis)]
 
     @property
     def diverged(self) -> bool:

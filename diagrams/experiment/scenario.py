@@ -20,7 +20,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
 from heavyarm.diagrams.recipe.boom import BoomConfig
-from heavyarm.diagrams.recipe.parts import PlantConfig
+from heavyarm.diagrams.recipe.parts import ActuatorConfig, PlantConfig, SensorConfig
 from heavyarm.diagrams.recipe.plant import ArmBody
 from heavyarm.systems.disturbances import DisturbanceParams
 from heavyarm.systems.force import PAPER_TASK_S
@@ -127,7 +127,8 @@ BOUNDS = {
     "baselines.omega_n": (0.0, 1e3, False, True, "rad/s"),
 }
 # The blocks' own ranges (their configuration lives beside the block), under their scenario keys.
-for _prefix, _config in (("plant.", ArmBody), ("controller_model.", ArmBody), ("plant.boom.", BoomConfig)):
+for _prefix, _config in (("plant.", ArmBody), ("controller_model.", ArmBody), ("plant.boom.", BoomConfig),
+                         ("plant.actuators.", ActuatorConfig), ("plant.sensors.", SensorConfig)):
     BOUNDS.update({_prefix + k: v for k, v in _config.BOUNDS.items()})
 BOUNDS["plant.payload_weight"] = (0.0, 1e5, False, True, "N")     # a weld carrying nothing reads no force
 CHOICES = {

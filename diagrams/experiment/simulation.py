@@ -82,12 +82,16 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)
-    set_initial_state(station.plant, plant_ctx, scenario.trajectory.q_init)
+    set_initial_state(station.plant, plant_ctx, scenario.trajectory.q_init, station.delays, ctx)
     monitor = _Monitor(station, plant_ctx, controller, T, scenario.time_step, progress)
     sim.set_monitor(monitor)
     sim.Initialize()
     start = time.perf_counter()
-    sim.AdvanceTo(T)
+    try:
+        sim.AdvanceTo(T)
+    except RuntimeError as exc:         # a non-finite state reached a Drake call before the monitor saw it
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        monitor.reason = f"the simulation failed ({first[:160]}) at t = {ctx.get_time():.3f} s"
     wall = time.perf_counter() - start
     t_end = ctx.get_time()
     if progress is not None:
@@ -95,16 +99,36 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     logs = {name: lg.FindLog(ctx) for name, lg in station.loggers.items()}
     signals = {name: log.data().T.copy() for name, log in logs.items()}
     times = logs["state"].sample_times().copy()
+    columns, units = {n: SIGNALS[n][0] for n in signals}, {n: SIGNALS[n][1] for n in signals}
+    if "plant_state" in signals:        # a flexible boom: its whole state, and the true tool point
+        columns["plant_state"] = tuple(station.plant.GetStateNames(False))
+        units["plant_state"] = ("",) * len(columns["plant_state"])
+        signals["x_tool"] = tool_positions(station.plant, signals["plant_state"])
+        columns["x_tool"], units["x_tool"] = SIGNALS["x_tool"]
     result = RunResult(
-        scenario.name, controller, times, signals,
-        columns={n: SIGNALS[n][0] for n in signals}, units={n: SIGNALS[n][1] for n in signals},
+        scenario.name, controller, times, signals, columns=columns, units=units,
         limits=station.limits, success=monitor.reason is None, message=monitor.reason or "finished",
         wall_time=wall, realtime_factor=t_end / wall if wall > 0 else float("inf"))
     result.plan_check = plan_check(scenario)
+    result.plan_end = float(scenario.trajectory.plan_duration if scenario.trajectory.kind == "quintic"
+                            else scenario.duration)
     if controller in SLIDING_MODE and len(times):
         result.lyapunov = lyapunov_summary(scenario, result)
     result.metrics = compute_metrics(result)
     return result
+
+
+def tool_positions(plant, states) -> np.ndarray:
+    """The tool point in the world [m] at each row of a plant's logged state (a flexible boom bends it
+    away from the forward kinematics of the actuated joints)."""
+    ctx = plant.CreateDefaultContext()
+    tool = plant.GetFrameByName("tool")
+    out = np.empty((len(states), 3))
+    nq = plant.num_positions()
+    for k, x in enumerate(states):
+        plant.SetPositions(ctx, x[:nq])
+        out[k] = tool.CalcPoseInWorld(ctx).translation()
+    return out
 
 
 @functools.lru_cache(maxsize=8)

@@ -18,7 +18,7 @@ from heavyarm.diagrams.recipe import parts
 from heavyarm.diagrams.recipe.arm import effort_limits
 from heavyarm.systems import trajectory
 from heavyarm.systems.dynamics import ArmModel
-from heavyarm.systems.kinematics import JOINT_NAMES
+from heavyarm.systems.kinematics import JOINT_IS_PRISMATIC, JOINT_NAMES
 from heavyarm.systems.sliding_mode import TASK_MIXING, SlidingModeController
 
 SLIDING_MODE = ("ipsmc", "power", "sign")
@@ -42,6 +42,10 @@ SIGNALS = {   # name -> (columns, units): what every diagram logs, every control
     "F_e": (("x", "y", "z"), ("N",) * 3),
     "tau_cmd": (tuple(JOINT_NAMES), FORCE_UNITS),
     "tau": (tuple(JOINT_NAMES), FORCE_UNITS),
+    "state_measured": (tuple(f"{j}_measured" for j in JOINT_NAMES) + tuple(f"{j}_dot_measured" for j in JOINT_NAMES),
+                       JOINT_UNITS + tuple(f"{u}/s" for u in JOINT_UNITS)),
+    "plant_state": (None, None),        # the flexible plant's whole state (its own order; parts.actuated_indices)
+    "x_tool": (("x", "y", "z"), ("m",) * 3),   # the true tool point of a flexible boom (simulation)
 }
 
 
@@ -56,6 +60,7 @@ class Station:
     limits: np.ndarray          # actuator effort limits [N, N m]
     plan_rows: np.ndarray       # the sampled plan (parts.sample_plan)
     actuated: np.ndarray        # indices of [q, v] of the actuated joints in the plant's state
+    delays: list                # (measurement delay, its history at rest): parts.set_initial_state
 
 
 def plan_of(s):
@@ -65,6 +70,21 @@ def plan_of(s):
         return lambda t: trajectory.paper_cubic(t, q0)
     T = s.trajectory.plan_duration
     return lambda t: trajectory.quintic(t, q0, q1, T)
+
+
+def joint_noise(sensors) -> np.ndarray:
+    """The standard deviations of the joint sensors' noise on [q (6), qdot (6)] (m or rad, and rates)."""
+    pos = np.where(JOINT_IS_PRISMATIC, sensors.position_noise_m, sensors.position_noise_rad)
+    vel = np.where(JOINT_IS_PRISMATIC, sensors.velocity_noise_m, sensors.velocity_noise_rad)
+    return np.concatenate([pos, vel])
+
+
+def holding_force(body, q) -> np.ndarray:
+    """The actuator forces that hold the (rigid) arm ``body`` at rest at ``q`` [N, N m]: -tau_g(q)."""
+    plant = parts.model_plant(body)
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, np.asarray(q, float))
+    return -plant.CalcGravityGeneralizedForces(ctx)
 
 
 def position_law(s, controller: str):
@@ -111,13 +131,24 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     continuous = controller == "computed_torque"        # the PID of InverseDynamicsController
     builder = DiagramBuilder()
     arm = parts.add_plant(builder, dt, s.plant)
-    plant, state = arm.plant, arm.state
+    plant, sensors = arm.plant, s.plant.sensors
     limits = effort_limits(plant)
+    delays = []                 # measurement delays, whose history starts at rest (parts.set_initial_state)
+    q0 = np.asarray(s.trajectory.q_init, float)
+    state = parts.add_measurement(builder, arm.state, joint_noise(sensors), sensors.delay_steps, dt, s.duration,
+                                  [s.seed, 1], "joint_sensors", np.concatenate([q0, np.zeros(6)]), delays)
     plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass)
-    signals = {"state": state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
+    signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
+    if sensors.enabled:
+        signals["state_measured"] = state
+    if s.plant.boom.model != "rigid":
+        signals["plant_state"] = plant.get_state_output_port()
     F_e = None
     if measure_force or controller != "computed_torque":
-        F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, state, s.force.sensor_filter, dt)
+        F_e = parts.add_force_sensor(builder, plant, state, s.force.sensor_filter, dt)
+        F_e = signals["F_e"] = parts.add_measurement(builder, F_e, [sensors.force_noise] * 3, sensors.delay_steps,
+                                                     dt, s.duration, [s.seed, 2], "force_measurement",
+                                                     [0.0, 0.0, s.plant.payload_weight], delays)
 
     if controller == "computed_torque":
         tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
@@ -136,13 +167,14 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         signals.update(x_d=x_d.x_d, s=position.s)
     tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)
+    tau = parts.add_actuators(builder, s.plant.actuators, limits, dt, tau, holding_force(s.plant, s.trajectory.q_init))
     builder.Connect(tau, plant.get_actuation_input_port())
 
-    parts.add_disturbance(builder, s.disturbance, s.plant, s.seed, s.duration, dt, state, arm.applied,
+    parts.add_disturbance(builder, s.disturbance, s.plant, s.seed, s.duration, dt, arm.state, arm.applied,
                           continuous_states=continuous)
     if meshcat is not None:
         parts.add_visualizer(builder, arm.scene_graph, meshcat)
     loggers = parts.add_loggers(builder, {**signals, "tau_cmd": tau_cmd, "tau": tau}, dt)
     diagram = builder.Build()
     diagram.set_name(f"heavyarm_{controller}")
-    return Station(diagram, plant, loggers, controller, limits, plan.rows, parts.actuated_indices(plant))
+    return Station(diagram, plant, loggers, controller, limits, plan.rows, parts.actuated_indices(plant), delays)

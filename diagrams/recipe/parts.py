@@ -12,7 +12,7 @@ from types import SimpleNamespace
 
 import numpy as np
 from pydrake.systems.controllers import InverseDynamicsController
-from pydrake.systems.primitives import (Adder, Demultiplexer, LinearSystem, LogVectorOutput, MatrixGain,
+from pydrake.systems.primitives import (Adder, Demultiplexer, DiscreteTimeDelay, LinearSystem, LogVectorOutput, MatrixGain,
                                         Multiplexer, Saturation, SymbolicVectorSystem, TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -20,6 +20,7 @@ from heavyarm.diagrams.recipe import boom
 from heavyarm.diagrams.recipe.boom import BoomConfig
 from heavyarm.diagrams.recipe.plant import ArmBody, make_model_plant, make_plant
 from heavyarm.systems import trajectory
+from heavyarm.systems.actuators import ActuatorDynamics
 from heavyarm.systems.disturbances import DisturbanceParams, DisturbanceSource, JointFriction, symbolic_disturbance
 from heavyarm.systems.kinematics import JOINT_NAMES
 from heavyarm.systems.force import expected_payload_force, force_law_matrix, selection_matrices
@@ -37,9 +38,48 @@ def _named(builder, system, name):
 
 
 @dataclass
+class ActuatorConfig:
+    """The actuators' force response (``plant.actuators``; systems.actuators): hydraulic drives lag
+    their valve command and cannot change their force faster than the pump and valve deliver."""
+    time_constant: float = 0.0      # s, first-order lag of every actuator (0: none)
+    rate_limit: float = 0.0         # 1/s: |d tau / dt| at most this many effort limits per second (0: none)
+
+    BOUNDS = {"time_constant": (0.0, 1.0, True, True, "s"), "rate_limit": (0.0, 1e4, True, True, "1/s")}
+
+    @property
+    def enabled(self) -> bool:
+        """True when the actuators are not ideal."""
+        return self.time_constant > 0 or self.rate_limit > 0
+
+
+@dataclass
+class SensorConfig:
+    """What the controllers measure (``plant.sensors``): seeded white noise and a delay on the joint
+    state and the force sensor, as encoders, tachometers and a wrist F/T sensor give them."""
+    position_noise_m: float = 0.0       # m, std on the prismatic joints' positions
+    position_noise_rad: float = 0.0     # rad, std on the revolute joints' positions
+    velocity_noise_m: float = 0.0       # m/s, std on the prismatic joints' velocities
+    velocity_noise_rad: float = 0.0     # rad/s, std on the revolute joints' velocities
+    force_noise: float = 0.0            # N, std on each component of F_e
+    delay_steps: int = 0                # control periods between a measurement and its use
+
+    BOUNDS = {"position_noise_m": (0.0, 1.0, True, True, "m"), "position_noise_rad": (0.0, 1.0, True, True, "rad"),
+              "velocity_noise_m": (0.0, 10.0, True, True, "m/s"), "velocity_noise_rad": (0.0, 10.0, True, True, "rad/s"),
+              "force_noise": (0.0, 1e5, True, True, "N"), "delay_steps": (0, 1000, True, True, "periods")}
+
+    @property
+    def enabled(self) -> bool:
+        """True when the measurements are not exact."""
+        return self.delay_steps > 0 or any(getattr(self, k) > 0 for k in self.BOUNDS if k != "delay_steps")
+
+
+@dataclass
 class PlantConfig(ArmBody):
-    """The simulated machine (scenario ``plant``): what it is made of (``ArmBody``) and its boom."""
+    """The simulated machine (scenario ``plant``): what it is made of (``ArmBody``), its boom, its
+    actuators and its sensors."""
     boom: BoomConfig = field(default_factory=BoomConfig)
+    actuators: ActuatorConfig = field(default_factory=ActuatorConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
 
 
 def add_plant(builder, time_step: float, config: PlantConfig):
@@ -59,9 +99,13 @@ def add_plant(builder, time_step: float, config: PlantConfig):
     return SimpleNamespace(plant=plant, scene_graph=scene_graph, state=state, applied=applied)
 
 
-def set_initial_state(plant, context, q) -> None:
+def set_initial_state(plant, context, q, delays=(), root=None) -> None:
     """The plant at rest at the actuated positions ``q``; a flexible boom at its static equilibrium there
-    (from zero bending it would drop by its sag and ring before the controllers act)."""
+    (from zero bending it would drop by its sag and ring before the controllers act).  Each measurement
+    delay of ``delays`` (``add_measurement``) starts with its history at rest (``root``: the diagram's
+    context)."""
+    for delay, history in delays:
+        delay.GetMyMutableContextFromRoot(root).SetDiscreteState(history)
     if plant.num_positions() == 6:
         plant.SetPositions(context, np.asarray(q, float))
         plant.SetVelocities(context, np.zeros(6))
@@ -244,6 +288,45 @@ def add_friction_compensation(builder, model: ArmBody, state, tau_cmd, continuou
     builder.Connect(tau_cmd, add.get_input_port(0))
     builder.Connect(comp.get_output_port(), add.get_input_port(1))
     return add.get_output_port()
+
+
+def add_actuators(builder, config: ActuatorConfig, limits, dt: float, tau, initial):
+    """The actuators' lag and force-rate limit (``systems.actuators.ActuatorDynamics``) between the
+    saturated command and the plant; ``initial`` [N, N m] holds the arm at rest at t = 0.  Returns the
+    applied-force port (``tau`` itself for ideal actuators)."""
+    if not config.enabled:
+        return tau
+    rate = np.inf if config.rate_limit == 0 else config.rate_limit * np.asarray(limits, float)
+    act = _named(builder, ActuatorDynamics(dt, config.time_constant, rate, np.clip(initial, -limits, limits)),
+                 "actuators")
+    builder.Connect(tau, act.get_input_port())
+    return act.get_output_port()
+
+
+def add_measurement(builder, signal, std, delay_steps: int, dt: float, duration: float, seed, name: str,
+                    initial=None, delays: list | None = None):
+    """A measured copy of ``signal``: seeded white noise of standard deviations ``std`` (held for each
+    period, replayed by a C++ TrajectorySource) and a delay of ``delay_steps`` periods (C++
+    DiscreteTimeDelay, whose history starts at ``initial``: the delay and the value are appended to
+    ``delays`` for ``set_initial_state``).  Returns the measured port (``signal`` itself when exact)."""
+    std = np.asarray(std, float)
+    if std.any():
+        n = int(np.ceil(duration / dt)) + 2
+        rng = np.random.default_rng(seed)
+        noise = rng.normal(size=(len(std), n)) * std[:, None]
+        src = _named(builder, TrajectorySource(PiecewisePolynomial.ZeroOrderHold(np.arange(n) * dt, noise)),
+                     f"{name}_noise")
+        add = _named(builder, Adder(2, len(std)), f"{name}_noisy")
+        builder.Connect(signal, add.get_input_port(0))
+        builder.Connect(src.get_output_port(), add.get_input_port(1))
+        signal = add.get_output_port()
+    if delay_steps > 0:
+        delay = _named(builder, DiscreteTimeDelay(dt, delay_steps, len(std)), f"{name}_delay")
+        builder.Connect(signal, delay.get_input_port())
+        signal = delay.get_output_port()
+        if delays is not None:
+            delays.append((delay, np.tile(np.asarray(initial, float), delay_steps + 1)))   # Drake keeps steps + 1
+    return signal
 
 
 def add_visualizer(builder, scene_graph, meshcat, rate: float = 30.0):
