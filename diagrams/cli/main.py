@@ -304,7 +304,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Runs the command line; returns the exit code (0 ok, 2 bad input, 3 a run diverged, 130 Ctrl-C)."""
+    """Runs the command line.
+
+    Args:
+        argv: the arguments (default: ``sys.argv[1:]``).
+    Returns:
+        The exit code: 0 ok, 2 bad input, 3 a run diverged, 130 Ctrl-C.
+    """
     try:
         from heavyarm.diagrams.experiment.output import OutputError
         from heavyarm.diagrams.experiment.scenario import ScenarioError

@@ -38,6 +38,7 @@ def realtime_factor(scenario, controller, measure_force=True) -> float:
 
 
 def machine() -> dict:
+    """The machine a benchmark ran on: CPU, cores, platform, Python, Drake and numpy versions."""
     cpu = ""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -54,6 +55,14 @@ def machine() -> dict:
 
 def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CONTROLLERS, progress=True,
                   compare_wall: bool = True) -> dict:
+    """Every controller's real-time factor, each run paired with an anchor run (module docstring).
+
+    Args:
+        repeat: pairs per controller; scenario_name: the scenario; controllers: which to time;
+        progress: print a line per pair; compare_wall: also time a whole ``compare``.
+    Returns:
+        The benchmark as plain data (``benchmark_md`` renders it).
+    """
     scenario = load_scenario(scenario_name)
     rows = {c: {"rtf": [], "anchor_rtf": [], "ratio": []} for c in controllers}
     realtime_factor(scenario, "computed_torque", measure_force=False)     # warm-up: imports, caches
@@ -115,6 +124,7 @@ TARGETS = (("ipsmc ratio to the anchor (median of pairs)", "ratio_median", 0.5),
 
 
 def write_benchmark(result: dict, folder: Path) -> None:
+    """Writes benchmark.json and benchmark.md into ``folder``, each through a temporary sibling."""
     folder.mkdir(parents=True, exist_ok=True)
     for name, text in (("benchmark.json", json.dumps(result, indent=1)), ("benchmark.md", benchmark_md(result))):
         tmp = folder / f".{name}.tmp"
@@ -123,6 +133,7 @@ def write_benchmark(result: dict, folder: Path) -> None:
 
 
 def benchmark_md(r: dict) -> str:
+    """The benchmark of ``run_benchmark`` as markdown."""
     m = r["machine"]
     lines = ["# heavyarm benchmark", "",
              f"{r['date']}, scenario `{r['scenario']}` ({r['duration_s']:g} s simulated), {r['repeat']} repeats; "

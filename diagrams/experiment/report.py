@@ -158,6 +158,7 @@ def _md_table(head, rows):
 
 
 def claims_table(metrics: dict) -> tuple[list[list[str]], list[str]]:
+    """The paper's claims beside the measured metrics: (table rows, one sentence per claim)."""
     rows, words = [], []
     ours = metrics.get("ipsmc")
     if ours is None:
@@ -314,6 +315,7 @@ def compare(scenario: Scenario, out: Path, controllers, progress=None, duration:
 
 
 def summary_table(results: dict) -> str:
+    """A plain-text table of {controller: RunResult} for the terminal."""
     rows = _headline({n: r.metrics for n, r in results.items()})
     head = ["controller", "status", "RMS X", "RMS Y", "RMS Z [mm]", "HF share", "RTF"]
     lines = [f"{head[0]:<16}{head[1]:<10}{head[2]:>10}{head[3]:>10}{head[4]:>12}{head[5]:>10}{head[6]:>8}"]

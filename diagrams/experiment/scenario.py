@@ -40,6 +40,7 @@ class ScenarioError(ValueError):
 
 @dataclass
 class Trajectory:
+    """The joint plan of section 4 (ERRATA E2-E4)."""
     kind: str = "quintic"           # "quintic" (q_init -> q_end over plan_duration, then hold) or "cubic"
     q_init: list[float] = field(default_factory=lambda: list(Q_HOME))   # m, rad (the plant starts here)
     q_end: list[float] = field(default_factory=lambda: [0.0, math.pi, -math.pi / 2, 7.0, 14.1, -math.pi / 2])
@@ -48,6 +49,7 @@ class Trajectory:
 
 @dataclass
 class Impedance:
+    """The impedance filter of eqs. 12-13 (its parameters, per translational axis)."""
     M_d: float = 1.0                # kg, per translational axis (eq. 12)
     B_d: float = 100.0              # N s/m
     K_d: float = 400.0              # N/m
@@ -55,6 +57,7 @@ class Impedance:
 
 @dataclass
 class SlidingMode:
+    """The sliding-mode position loop of eqs. 14-24: surface, scaling, unit reading and reaching law."""
     Lambda: float = 1e-4            # 1/s, sliding-surface slope (eq. 15; ERRATA E5)
     reaching_scale: str = "force"   # "force" (eq. 24 as printed) or "inertia" (W = D_y)
     units: str = "mm"               # the paper's numbers read in its N-mm-s ("mm") or in SI ("si") (ERRATA R1)
@@ -63,6 +66,7 @@ class SlidingMode:
 
 @dataclass
 class ForceLoop:
+    """The force loop of eq. 25 and the selection of eq. 26."""
     K_fp: float = 0.5               # force feedback gain of eq. 25, dimensionless
     selection: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0])  # joint S (1 = position)
     task_selection: list[float] = field(default_factory=lambda: list(PAPER_TASK_S))  # task S on [x y z th_x th_a sigma]
@@ -73,6 +77,7 @@ class ForceLoop:
 
 @dataclass
 class Baselines:
+    """The baseline controllers' bandwidth."""
     omega_n: float = 10.0           # rad/s, bandwidth of computed torque and of the impedance baseline
 
 

@@ -36,10 +36,12 @@ def worst_holding_forces(plant, context) -> np.ndarray:
 
 
 def effort_limits(plant) -> np.ndarray:
+    """The actuators' effort limits [N, N m] in joint order (the URDF's, which Drake enforces)."""
     return np.array([plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()])
 
 
 def model_summary() -> str:
+    """The text of ``heavyarm model``: joints, masses, effort limits, reach and holding forces."""
     plant = make_model_plant()
     ctx = plant.CreateDefaultContext()
     lines = ["heavy_long_arm: PRRPPR telescopic manipulator (Table 1), SI units", "",
