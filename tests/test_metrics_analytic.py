@@ -18,12 +18,22 @@ def test_high_frequency_share_of_sines():
     assert high_frequency_share(3.0 * T + 0.01 * np.sin(2 * np.pi * 1 * T), DT) < 0.02
 
 
-@pytest.mark.xfail(strict=True, reason="metrics.high_frequency_share divides rounding noise by rounding noise: "
-                                       "the detrended residual of an exact ramp is ~1e-16 and white, so its "
-                                       "'HF share' is 0.68 (and 0.18 for a 1e5-scaled ramp); it needs an "
-                                       "absolute floor (for the diagrams/experiment owner)")
 def test_high_frequency_share_of_a_ramp_is_zero():
+    """An exact ramp leaves only rounding about its trend (~1e-16): below HF_FLOOR it has no share."""
     assert high_frequency_share(3.0 * T + 1.0, DT) < 0.01
+    assert high_frequency_share(1e5 * (3.0 * T + 1.0), DT) < 0.01
+    # ... while a ramp with a 10 Hz ripple of a millionth of its size still shows its ripple
+    assert high_frequency_share(3.0 * T + 1.0 + 1e-6 * np.sin(2 * np.pi * 10 * T), DT) > 0.9
+
+
+def test_dominant_frequency_and_settling_time_on_analytic_signals():
+    """A 2.5 Hz sine's spectral peak is at 2.5 Hz; 0.05 exp(-t / 0.2) leaves the 1 cm band at
+    t = 0.2 ln 5 = 0.3219 s."""
+    from heavyarm.diagrams.experiment.metrics import dominant_frequency, settling_time
+    t = np.arange(0.0, 4.0, DT)
+    assert dominant_frequency(0.01 * np.sin(2 * np.pi * 2.5 * t), DT) == pytest.approx(2.5, abs=0.25)
+    assert settling_time(0.05 * np.exp(-t / 0.2), t) == pytest.approx(0.2 * np.log(5.0), abs=2 * DT)
+    assert settling_time(np.full_like(t, 0.02), t) == float("inf") and settling_time(0 * t, t) == 0.0
 
 
 def test_total_variation_of_a_square_wave_and_a_sine():

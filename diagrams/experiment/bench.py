@@ -88,10 +88,12 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             "anchor_rtf_median": statistics.median(d["anchor_rtf"]), "samples": d}
     result["profile_ipsmc"] = profile("ipsmc", scenario)
     if compare_wall:
-        from heavyarm.diagrams.experiment.report import compare
-        with tempfile.TemporaryDirectory() as tmp:
+        import subprocess
+        import sys
+        with tempfile.TemporaryDirectory() as tmp:     # the user's command, as a user runs it
             start = time.perf_counter()
-            compare(scenario, Path(tmp) / "report", list(CONTROLLERS))
+            subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "compare", scenario_name, "--out",
+                            str(Path(tmp) / "report")], check=True, capture_output=True)
             result["compare_wall_s"] = time.perf_counter() - start
     return result
 

@@ -10,6 +10,7 @@ import numpy as np
 AXES = ("x", "y", "z")
 AFTER = 4.0                 # s: the regime the paper discusses ("after 4 s")
 HF_CUTOFF = 5.0             # Hz: chattering power is the share above this frequency
+HF_FLOOR = 1e-9             # a residual about the trend below this share of the signal's size is rounding
 JOINTS = ("q1", "q2", "q3", "q4", "q5", "q6")
 SETTLE_BAND = 0.01          # m: the residual vibration has settled when the tool stays within 1 cm
 FIRST_BENDING_HZ = 1.49     # Hz: the boom's first bending mode at full extension (docs/flexible_boom.md)
@@ -32,7 +33,10 @@ def high_frequency_share(u: np.ndarray, dt: float, cutoff: float = HF_CUTOFF) ->
     if n < 4:
         return 0.0
     k = np.arange(n)
+    scale = float(np.max(np.abs(u)))
     u = u - np.polyval(np.polyfit(k, u, 1), k)
+    if np.sqrt(np.mean(u * u)) <= HF_FLOOR * scale:
+        return 0.0                      # a straight line to rounding: nothing moves about the trend
     P = np.abs(np.fft.rfft(u)) ** 2
     f = np.fft.rfftfreq(n, dt)
     total = P[1:].sum()
@@ -94,9 +98,10 @@ def settling_time(err: np.ndarray, t: np.ndarray, band: float = SETTLE_BAND) -> 
 
 
 def vibration(result, dt: float) -> dict | None:
-    """Per axis ``Vibration`` of the true tool point (``RunResult.tool_position``), or None without a plan end."""
-    if result.plan_end is None:
-        return None
+    """Per axis ``Vibration`` of the true tool point (``RunResult.tool_position``); None when the run
+    ends before the plan does."""
+    if result.plan_end is None or not (result.t >= result.plan_end).any():
+        return None                     # the run ends before the plan: no residual vibration to measure
     t, x, x_r = result.t, result.tool_position(), result["x_r"][:, :3]
     after, moving = t >= result.plan_end, t < result.plan_end
     out = {}
@@ -104,7 +109,7 @@ def vibration(result, dt: float) -> dict | None:
         err = x_r[:, i] - x[:, i]
         res = x[after, i]
         out[ax] = Vibration(float(np.ptp(res)) if res.size else 0.0, dominant_frequency(res, dt),
-                            settling_time(err[after], t[after]) if after.any() else float("nan"),
+                            settling_time(err[after], t[after]),
                             high_frequency_share(err[moving], dt, FIRST_BENDING_HZ) if moving.sum() > 4 else 0.0)
     return out
 

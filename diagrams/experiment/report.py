@@ -29,18 +29,21 @@ def save_series(result: RunResult, path: Path) -> None:
     (plain arrays only: it loads without pickle)."""
     extra = {k: json.dumps(getattr(result, k)) for k in ("lyapunov", "plan_check", "plan_end")
              if getattr(result, k) is not None}
-    np.savez_compressed(path, t=result.t, limits=result.limits, **extra, **result.signals)
+    labels = json.dumps({"columns": result.columns, "units": result.units})
+    np.savez_compressed(path, t=result.t, limits=result.limits, labels=labels, **extra, **result.signals)
 
 
 def load_series(path: Path) -> RunResult:
     """A RunResult (signals, limits; no metrics) from a file of ``save_series``."""
-    from heavyarm.diagrams.recipe.figure5 import SIGNALS
     data = np.load(path, allow_pickle=False)
-    extra = {k: json.loads(str(data[k])) for k in ("lyapunov", "plan_check", "plan_end") if k in data.files}
-    signals = {k: data[k] for k in data.files if k not in ("t", "limits", "lyapunov", "plan_check", "plan_end")}
-    units = {n: SIGNALS[n][1] if n in SIGNALS else ("",) for n in signals}
-    return RunResult("", Path(path).stem.replace("series_", ""), data["t"], signals,
-                     {n: SIGNALS[n][0] if n in SIGNALS else (n,) for n in signals}, units, data["limits"], **extra)
+    meta = ("t", "limits", "labels", "lyapunov", "plan_check", "plan_end")
+    extra = {k: json.loads(str(data[k])) for k in meta[3:] if k in data.files}
+    labels = json.loads(str(data["labels"]))
+    signals = {k: data[k] for k in data.files if k not in meta}
+    columns = {n: tuple(c) for n, c in labels["columns"].items()}
+    units = {n: tuple(u) for n, u in labels["units"].items()}
+    return RunResult("", Path(path).stem.replace("series_", ""), data["t"], signals, columns, units, data["limits"],
+                     **extra)
 
 
 def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:
