@@ -136,8 +136,12 @@ class SlidingModeController(LeafSystem):
     Outputs (task mixing): tau (6: the whole command of eq. 26 in task space, before saturation
              [N, N m]), s (6), F_p (6: J_y^-T tau, unless ``output_F_p`` is False)
     held (all of the above, concatenated in that order, read by Drake without a Python call)
-    The outputs are held from the last update, so they lag the state by one period; an
-    initialization event makes them valid at t = 0.
+    The outputs are held between updates.  Timing on a discrete MultibodyPlant at the same period
+    (measured: tests/test_recipe.py::test_control_timing_the_command_from_a_state_drives_the_next_plant_step):
+    in the update at t_n the controller reads the state the plant has just stepped to, and its
+    command is the actuation of the plant's next step, so u_n = g(x_n) drives x_n -> x_{n+1} with no
+    period of delay (a measurement delay is a separate block: plant.sensors.delay_steps).  An
+    initialization event makes the outputs valid at t = 0.
 
     ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring).
     ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis

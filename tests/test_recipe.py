@@ -196,3 +196,59 @@ def test_measurement_delay_and_noise_are_what_the_sensor_config_says():
     assert abs(noise.std() - 1e-3) < 1.5e-4 and abs(noise.mean()) < 2e-4
     revolute = [1, 2, 5]
     assert np.allclose(meas[3:, revolute], true[:-3, revolute], atol=1e-12)   # no rad noise asked for
+
+
+class _Probe:
+    """A discrete controller that holds the plant state it read and commands a step force at 5 ms."""
+
+    @staticmethod
+    def make(hold):
+        from pydrake.systems.framework import LeafSystem
+
+        class Probe(LeafSystem):
+            def __init__(self):
+                super().__init__()
+                self.x = self.DeclareVectorInputPort("x", 12)
+                index = self.DeclareDiscreteState(18)
+                self.DeclareStateOutputPort("held", index)
+                self.DeclarePeriodicDiscreteUpdateEvent(1e-3, 0.0, self.update)
+                self.DeclareInitializationDiscreteUpdateEvent(self.update)
+                self.DeclareVectorOutputPort("tau", 6, lambda c, o: o.SetFromVector(
+                    c.get_discrete_state_vector().value()[12:]), prerequisites_of_calc={self.xd_ticket()})
+
+            def update(self, context, state):
+                step = np.array([5e4, 0, 0, 0, 0, 0]) if context.get_time() >= 0.0049 else np.zeros(6)
+                state.set_value(np.concatenate([self.x.Eval(context), hold + step]))
+        return Probe()
+
+
+def test_control_timing_the_command_from_a_state_drives_the_next_plant_step():
+    """How Drake 1.51 orders a discrete plant and a discrete controller at the same instant, measured:
+    the controller's update at t_n reads the state the plant has just stepped to, and its command is
+    the actuation of the plant's next step.  So a command computed from state x is applied from x on:
+    no period of delay between measurement and actuation (the loop is u_n = g(x_n), x_{n+1} = f(x_n, u_n))."""
+    b = DiagramBuilder()
+    arm = parts.add_plant(b, 1e-3, parts.PlantConfig())
+    plant = arm.plant
+    q0 = plant.GetPositions(plant.CreateDefaultContext()).copy()
+    q0[[0, 3, 4]] = [0.5, 1.0, 11.0]                 # off the lower joint limits
+    ctx0 = plant.CreateDefaultContext()
+    plant.SetPositions(ctx0, q0)
+    probe = b.AddSystem(_Probe.make(-plant.CalcGravityGeneralizedForces(ctx0)))
+    b.Connect(plant.get_state_output_port(), probe.get_input_port())
+    b.Connect(probe.GetOutputPort("tau"), plant.get_actuation_input_port())
+    lx = LogVectorOutput(plant.get_state_output_port(), b, 1e-3)
+    lh = LogVectorOutput(probe.GetOutputPort("held"), b, 1e-3)
+    sim = Simulator(b.Build())
+    ctx = sim.get_mutable_context()
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(ctx), q0)
+    sim.Initialize()
+    sim.AdvanceTo(0.012)
+    X, H = lx.FindLog(ctx).data().T, lh.FindLog(ctx).data().T
+    # sample k is logged at t_k before that instant's updates: the state the controller held at t_k
+    # is the plant's logged state at t_k, i.e. what the plant stepped to in the instant before
+    assert all(np.array_equal(H[k, :12], X[k]) for k in range(1, 12))
+    # the step commanded in the update at 5 ms is held from sample 6 on and first moves the lift in
+    # the plant's step at 6 ms (logged at sample 7): one plant step after the update, never two
+    assert H[5, 12] == H[4, 12] and H[6, 12] > H[5, 12]
+    assert X[6, 6] == 0.0 and X[7, 6] > 0.0
