@@ -257,8 +257,6 @@ def test_the_walk_sees_the_packages_and_entry_points():
     assert not absent, f"entry points not found in {PACKAGES}: {absent}"
 
 
-@pytest.mark.xfail(strict=False, reason="public functions and classes without docstrings today "
-                                        "(issue 10 item 6); remove this mark once they are written")
 def test_every_public_function_and_class_has_a_docstring():
     missing = missing_docstrings()
     assert not missing, f"{len(missing)} without a docstring: " + ", ".join(missing)
