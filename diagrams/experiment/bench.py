@@ -37,6 +37,30 @@ def realtime_factor(scenario, controller, measure_force=True) -> float:
     return scenario.duration / (time.perf_counter() - start)
 
 
+def _commit() -> str:
+    """The git commit of the checkout (with "+ local changes" when dirty), or "not a git checkout"."""
+    import subprocess
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "not a git checkout"
+    return head + (" + local changes" if dirty else "")
+
+
+def anchor_scenario(scenario):
+    """The fixed yardstick: ``scenario`` for the all-C++ computed-torque diagram as the speed issue
+    measured it (plan source, InverseDynamicsController, saturation, one symbolic disturbance,
+    loggers): without the force sensor (``measure_force=False``) and without the friction
+    compensation block, whose cost would otherwise move the yardstick."""
+    import dataclasses
+    return dataclasses.replace(scenario, controller_model=dataclasses.replace(scenario.controller_model,
+                                                                             f_v=0.0, f_s=0.0))
+
+
 def machine() -> dict:
     """The machine a benchmark ran on: CPU, cores, platform, Python, Drake and numpy versions."""
     cpu = ""
@@ -47,9 +71,9 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    import pydrake
+    from importlib.metadata import version
     return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(), "platform": platform.platform(),
-            "python": platform.python_version(), "drake": getattr(pydrake, "__version__", "?"),
+            "python": platform.python_version(), "drake": version("drake"), "commit": _commit(),
             "numpy": np.__version__}
 
 
@@ -65,11 +89,12 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     """
     scenario = load_scenario(scenario_name)
     rows = {c: {"rtf": [], "anchor_rtf": [], "ratio": []} for c in controllers}
-    realtime_factor(scenario, "computed_torque", measure_force=False)     # warm-up: imports, caches
+    anchor = anchor_scenario(scenario)
+    realtime_factor(anchor, "computed_torque", measure_force=False)     # warm-up: imports, caches
     for k in range(repeat):
         for c in controllers:
             r = realtime_factor(scenario, c)
-            a = realtime_factor(scenario, "computed_torque", measure_force=False)
+            a = realtime_factor(anchor, "computed_torque", measure_force=False)
             rows[c]["rtf"].append(r)
             rows[c]["anchor_rtf"].append(a)
             rows[c]["ratio"].append(r / a)
@@ -78,7 +103,8 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
                       flush=True)
     result = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
               "scenario": scenario_name, "duration_s": scenario.duration, "repeat": repeat, "machine": machine(),
-              "anchor": "computed_torque, all C++ (InverseDynamicsController, TrajectorySource, Saturation, "
+              "anchor": "computed_torque without friction compensation, all C++ (InverseDynamicsController, "
+                        "TrajectorySource, Saturation, "
                         "SymbolicVectorSystem disturbance, VectorLogSink), no force sensor",
               "controllers": {}}
     for c, d in rows.items():
@@ -139,7 +165,7 @@ def benchmark_md(r: dict) -> str:
     m = r["machine"]
     lines = ["# heavyarm benchmark", "",
              f"{r['date']}, scenario `{r['scenario']}` ({r['duration_s']:g} s simulated), {r['repeat']} repeats; "
-             f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, Drake {m['drake']}, "
+             f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, Drake {m['drake']}, commit {m.get('commit', '?')}, "
              f"numpy {m['numpy']}.", "",
              f"Anchor: {r['anchor']}. Each controller's run is followed by an anchor run, and the ratio is "
              "taken pair by pair.", "",
