@@ -252,3 +252,26 @@ def test_control_timing_the_command_from_a_state_drives_the_next_plant_step():
     # the plant's step at 6 ms (logged at sample 7): one plant step after the update, never two
     assert H[5, 12] == H[4, 12] and H[6, 12] > H[5, 12]
     assert X[6, 6] == 0.0 and X[7, 6] > 0.0
+
+
+def test_the_diagram_command_draws_the_named_blocks_and_keeps_foreign_files(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+    from heavyarm.diagrams.experiment.diagram import diagram_graphviz
+    dot = diagram_graphviz(dataclasses.replace(PAPER, duration=0.1), "ipsmc")
+    for name in ("plan", "force_sensor", "impedance", "force_loop", "position_loop", "saturation",
+                 "disturbance_and_friction", "plant"):
+        assert f"name={name}" in dot, name
+    foreign = tmp_path / "mine.svg"
+    foreign.write_text("my drawing")
+    cmd = [sys.executable, "-m", "heavyarm.diagrams.cli", "diagram", "paper", "--duration", "0.1"]
+    p = subprocess.run(cmd + ["--out", str(tmp_path / "mine")], capture_output=True, text=True)
+    assert p.returncode == 2 and foreign.read_text() == "my drawing" and not (tmp_path / "mine.dot").exists()
+    p = subprocess.run(cmd + ["--out", str(tmp_path / "ok")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "position_loop" in (tmp_path / "ok.dot").read_text()
+    if shutil.which("dot"):
+        assert (tmp_path / "ok.svg").read_text().lstrip().startswith("<?xml")
+    p = subprocess.run(cmd + ["--out", str(tmp_path / "ok")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr          # our own files are replaced
