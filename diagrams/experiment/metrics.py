@@ -130,6 +130,7 @@ class Metrics:
     lyapunov: dict | None = None   # bound (40) on the log (sliding-mode runs; simulation.lyapunov_summary)
     vibration: dict | None = None  # axis -> Vibration of the true tool point after the plan ends
     plan_feasible: bool | None = None   # the plan within the joint velocity and effort limits
+    velocity_ratio: dict | None = None  # joint -> max |qdot| / the URDF's velocity limit over the run (> 1: exceeded)
 
     def to_dict(self) -> dict:
         """Plain data for metrics.json."""
@@ -179,7 +180,10 @@ def compute_metrics(result) -> Metrics:
     return Metrics(result.success, result.message, float(t[-1]) if len(t) else 0.0, tracking, after,
                    chattering, index, force, float(result["saturated"].any(axis=1).mean()),
                    lyapunov=result.lyapunov, vibration=vibration(result, dt),
-                   plan_feasible=None if result.plan_check is None else bool(result.plan_check["feasible"]))
+                   plan_feasible=None if result.plan_check is None else bool(result.plan_check["feasible"]),
+                   velocity_ratio=None if result.velocity_limits is None else
+                   {j: float(np.abs(result["state"][:, 6 + i]).max() / result.velocity_limits[i])
+                    for i, j in enumerate(JOINTS)})
 
 
 def improvement(metric_ours: float, metric_theirs: float) -> float:

@@ -30,14 +30,18 @@ def save_series(result: RunResult, path: Path) -> None:
     extra = {k: json.dumps(getattr(result, k)) for k in ("lyapunov", "plan_check", "plan_end")
              if getattr(result, k) is not None}
     labels = json.dumps({"columns": result.columns, "units": result.units})
+    if result.velocity_limits is not None:
+        extra["velocity_limits"] = result.velocity_limits
     np.savez_compressed(path, t=result.t, limits=result.limits, labels=labels, **extra, **result.signals)
 
 
 def load_series(path: Path) -> RunResult:
     """A RunResult (signals, limits; no metrics) from a file of ``save_series``."""
     data = np.load(path, allow_pickle=False)
-    meta = ("t", "limits", "labels", "lyapunov", "plan_check", "plan_end")
-    extra = {k: json.loads(str(data[k])) for k in meta[3:] if k in data.files}
+    meta = ("t", "limits", "labels", "lyapunov", "plan_check", "plan_end", "velocity_limits")
+    extra = {k: json.loads(str(data[k])) for k in meta[3:6] if k in data.files}
+    if "velocity_limits" in data.files:
+        extra["velocity_limits"] = data["velocity_limits"]
     labels = json.loads(str(data["labels"]))
     signals = {k: data[k] for k in data.files if k not in meta}
     columns = {n: tuple(c) for n, c in labels["columns"].items()}

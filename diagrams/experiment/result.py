@@ -26,6 +26,7 @@ class RunResult:
     columns: dict
     units: dict
     limits: np.ndarray
+    velocity_limits: np.ndarray = None   # the URDF's joint velocity limits [m/s, rad/s]
     success: bool = True
     message: str = "finished"
     wall_time: float = 0.0

@@ -107,7 +107,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
         columns["x_tool"], units["x_tool"] = SIGNALS["x_tool"]
     result = RunResult(
         scenario.name, controller, times, signals, columns=columns, units=units,
-        limits=station.limits, success=monitor.reason is None, message=monitor.reason or "finished",
+        limits=station.limits, velocity_limits=station.velocity_limits, success=monitor.reason is None, message=monitor.reason or "finished",
         wall_time=wall, realtime_factor=t_end / wall if wall > 0 else float("inf"))
     result.plan_check = plan_check(scenario)
     result.plan_end = float(scenario.trajectory.plan_duration if scenario.trajectory.kind == "quintic"

@@ -58,6 +58,7 @@ class Station:
     loggers: dict
     controller: str
     limits: np.ndarray          # actuator effort limits [N, N m]
+    velocity_limits: np.ndarray  # the URDF's joint velocity limits [m/s, rad/s] (Drake does not enforce them)
     plan_rows: np.ndarray       # the sampled plan (parts.sample_plan)
     actuated: np.ndarray        # indices of [q, v] of the actuated joints in the plant's state
     delays: list                # (measurement delay, its history at rest): parts.set_initial_state
@@ -177,4 +178,6 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     loggers = parts.add_loggers(builder, {**signals, "tau_cmd": tau_cmd, "tau": tau}, dt)
     diagram = builder.Build()
     diagram.set_name(f"heavyarm_{controller}")
-    return Station(diagram, plant, loggers, controller, limits, plan.rows, parts.actuated_indices(plant), delays)
+    vmax = np.array([plant.GetJointByName(n).velocity_upper_limits()[0] for n in JOINT_NAMES])
+    return Station(diagram, plant, loggers, controller, limits, vmax, plan.rows, parts.actuated_indices(plant),
+                   delays)
