@@ -2,7 +2,8 @@
 (play, pause and scrub in the browser), with the planned tool path and each actual path as lines.
 
 With several controllers the arms stand side by side, ``SPACING`` apart along base x, each its own
-model instance named after its controller (toggle them in Meshcat's scene tree).  The replay sets the
+model instance named after its controller (toggle them in Meshcat's scene tree) and painted in
+its colour (``COLORS``, the same as in the report's figures).  The replay sets the
 logged positions frame by frame; nothing is simulated again.
 """
 from __future__ import annotations
@@ -23,9 +24,36 @@ from heavyarm.systems.kinematics import JOINT_NAMES
 
 FPS = 20.0          # frames per second of the recording: 10 s of five arms is about 0.3 MB of frames
 SPACING = 7.0       # m between arms along base x
-LINE_COLORS = {"ipsmc": Rgba(0.85, 0.1, 0.1, 1), "power": Rgba(0.1, 0.45, 0.85, 1),
-               "sign": Rgba(0.1, 0.65, 0.2, 1), "computed_torque": Rgba(0.5, 0.2, 0.7, 1),
-               "impedance": Rgba(0.9, 0.5, 0.0, 1)}
+# One colour per controller, the same in every figure of the report and in the playback (Okabe-Ito's
+# colour-blind-safe palette).  The proposed controller keeps the URDF's own orange.
+COLORS = {"ipsmc": "#E69F00", "power": "#0072B2", "sign": "#009E73", "computed_torque": "#CC79A7",
+          "impedance": "#56B4E9"}
+COLOR_NAMES = {"#E69F00": "orange", "#0072B2": "blue", "#009E73": "green", "#CC79A7": "purple",
+               "#56B4E9": "sky blue"}
+OTHER_COLOR = "#555555"         # a controller without an entry in COLORS
+ARM_PAINT = '<color rgba="0.95 0.65 0.1 1"/>'   # the URDF's orange parts: lift carriage, luff head, slew head
+
+
+def color_of(controller: str) -> str:
+    """The hex colour of ``controller`` in every figure and in the playback."""
+    return COLORS.get(controller, OTHER_COLOR)
+
+
+def rgba_of(controller: str, alpha: float = 1.0) -> Rgba:
+    """``color_of(controller)`` as a Meshcat Rgba."""
+    h = color_of(controller).lstrip("#")
+    return Rgba(*(int(h[i:i + 2], 16) / 255 for i in (0, 2, 4)), alpha)
+
+
+def painted_urdf(controller: str, text: str | None = None) -> str:
+    """The arm's URDF as the model instance ``controller``: the robot renamed after it and its orange
+    parts (``ARM_PAINT``) painted in its colour, so each arm in the playback says whose run it replays."""
+    text = urdf_text() if text is None else text
+    if ARM_PAINT not in text:
+        raise ValueError("the URDF has no orange paint to recolour (ARM_PAINT changed?)")
+    c = rgba_of(controller)
+    paint = f'<color rgba="{c.r():.4g} {c.g():.4g} {c.b():.4g} 1"/>'
+    return text.replace('<robot name="heavy_long_arm">', f'<robot name="{controller}">').replace(ARM_PAINT, paint)
 
 
 def _scene(controllers):
@@ -34,8 +62,7 @@ def _scene(controllers):
     text = urdf_text()
     models = []
     for i, name in enumerate(controllers):
-        (model,) = Parser(plant).AddModelsFromString(text.replace('<robot name="heavy_long_arm">',
-                                                                  f'<robot name="{name}">'), "urdf")
+        (model,) = Parser(plant).AddModelsFromString(painted_urdf(name, text), "urdf")
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model),
                          RigidTransform([SPACING * i, 0.0, 0.0]))
         models.append(model)
@@ -60,7 +87,7 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
                     Rgba(0, 0, 0, 1))
     for i, (name, r) in enumerate(results.items()):
         pts = r["x_e"][::10, :3].T + np.array([[SPACING * i], [0.0], [0.0]])
-        meshcat.SetLine(f"/paths/{name}", np.ascontiguousarray(pts), 2.0, LINE_COLORS.get(name, Rgba(0.3, 0.3, 0.3, 1)))
+        meshcat.SetLine(f"/paths/{name}", np.ascontiguousarray(pts), 2.0, rgba_of(name))
         if i:
             ref = first["x_r"][::10, :3].T + np.array([[SPACING * i], [0.0], [0.0]])
             meshcat.SetLine(f"/paths/reference_{name}", np.ascontiguousarray(ref), 3.0, Rgba(0, 0, 0, 1))

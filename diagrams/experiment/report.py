@@ -6,6 +6,7 @@ import dataclasses
 import csv
 import io
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -13,15 +14,28 @@ import numpy as np
 
 from heavyarm.diagrams.experiment.metrics import AFTER, AXES, HF_CUTOFF, Metrics, compute_metrics, improvement
 from heavyarm.diagrams.experiment.output import Staging
+from heavyarm.diagrams.experiment.playback import COLOR_NAMES, FPS, color_of, write_static_html
 from heavyarm.diagrams.experiment.result import RunResult
 from heavyarm.diagrams.experiment.scenario import Scenario, dump_scenario
 from heavyarm.diagrams.experiment.simulation import simulate
+from heavyarm.diagrams.recipe.figure5 import SLIDING_MODE
+from heavyarm.systems.kinematics import JOINT_NAMES
 
+ROOT = Path(__file__).resolve().parents[2]    # the repository (docs/, reports/) when run from a checkout
 CLAIMS = {   # section 4, for the proposed controller (errors in m)
     "x": ("X error 1-2 cm, tracking 30 % better", 0.02, 30.0),
     "y": ("Y error about 5 cm, 30-40 % better", 0.05, 30.0),
     "z": ("Z error within 1 cm", 0.01, None),
 }
+CHATTER_CLAIM = "IPSMC weakens chattering (smoother than the sign and power laws)"
+# Below this RMS error [m] two controllers are not ranked by a percentage: it is 1/100 of the smallest
+# error the paper reports (Z within 1 cm), and below it the error is of the order of the 1 ms staircase
+# of the sampled plan (the report states the tool's travel per step) and of the plant's rounding, not of
+# the reaching law.  100 (b - a) / b of two such numbers is noise in percent.
+ERROR_FLOOR = 1e-4
+# Bound (40) is "informative" when the measured V comes within this factor of it (tightness = V_max / bound).
+INFORMATIVE = 1e-2
+TASK_AXES = ("x", "y", "z", "theta_x", "theta_a", "sigma")     # the task coordinates y of eq. 26
 
 
 def save_series(result: RunResult, path: Path) -> None:
@@ -42,7 +56,14 @@ def load_series(path: Path) -> RunResult:
                      {n: SIGNALS[n][0] if n in SIGNALS else (n,) for n in signals}, units, data["limits"], **extra)
 
 
+def _deg(unit: str) -> tuple[float, str]:
+    """(factor, unit) to show a joint quantity: radians in degrees, the rest as logged."""
+    return (180 / np.pi, unit.replace("rad", "deg")) if unit.startswith("rad") else (1.0, unit)
+
+
 def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:
+    """Every figure of the report (PNG into ``fig_dir``); returns [(file name, caption)].  Each
+    controller has its colour of ``COLORS`` in every figure."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -50,6 +71,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     out = []
     first = next(iter(results.values()))
     t = first.t
+    sliding = {n: r for n, r in results.items() if n in SLIDING_MODE and "s" in r}
 
     def save(fig, name, caption):
         fig.tight_layout()
@@ -57,61 +79,133 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         plt.close(fig)
         out.append((name, caption))
 
-    q_r = first["state_r"][::10, :6]
-    fig, axs = plt.subplots(2, 3, figsize=(11, 5))
-    names = ("q1 lift [m]", "q2 luff [deg]", "q3 slew [deg]", "q4 stage 1 [m]", "q5 stage 2 [m]", "q6 wrist [deg]")
-    for i, ax in enumerate(axs.flat):
-        k = 1.0 if i in (0, 3, 4) else 180 / np.pi
-        ax.plot(t[::10], q_r[:, i] * k)
-        ax.set_title(names[i], fontsize=9)
-        ax.set_xlabel("t [s]", fontsize=8)
-    save(fig, "fig07_joint_plan.png", "Figure 7: the joint plan.")
+    def legend(ax, **kw):
+        ax.legend(fontsize=7, **kw)
 
-    fig = plt.figure(figsize=(6, 5))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(*first["x_r"][:, :3].T, "k--", label="reference x_r")
-    for name, r in results.items():
-        ax.plot(*r["x_e"][:, :3].T, label=name, lw=1)
-    ax.set_xlabel("X [m]"); ax.set_ylabel("Y [m]"); ax.set_zlabel("Z [m]")
-    ax.legend(fontsize=7)
-    save(fig, "fig08_cartesian_path.png", "Figure 8: the tool point's path in the base frame.")
+    units = first.units["state"]
+
+    def joint_grid(value, scale, ylabel, plan, name, caption):
+        """One panel per joint (named), ``value(r)[:, i] * scale(unit)`` of every controller."""
+        fig, axs = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
+        for i, ax in enumerate(axs.flat):
+            k, u = scale(units[i])
+            if plan:
+                ax.plot(t, first["state_r"][:, i] * k, "k--", lw=1.5, label="plan q_r")
+            for n, r in results.items():
+                ax.plot(r.t, value(r)[:, i] * k, color=color_of(n), lw=0.9, label=n)
+            ax.set_title(JOINT_NAMES[i], fontsize=9)
+            ax.set_ylabel(ylabel.format(joint=JOINT_NAMES[i].split("_")[0], unit=u), fontsize=8)
+        for ax in axs[-1]:
+            ax.set_xlabel("t [s]", fontsize=8)
+        legend(axs[0, 0])
+        save(fig, name, caption)
+
+    joint_grid(lambda r: r["state"][:, :6], _deg, "{joint} [{unit}]", True, "fig07_joint_plan.png",
+               "Figure 7: the joint plan q_r (black dashed) and every controller's actual joints q (logged state), "
+               "per joint.")
+    joint_grid(lambda r: r["state_r"][:, :6] - r["state"][:, :6],
+               lambda u: (1e3, "mm") if u == "m" else _deg(u), "q_r - q [{unit}]", False, "fig07b_joint_error.png",
+               "Joint tracking error q_r - q of every controller, per joint (prismatic joints in mm, revolute in deg).")
+
+    fig, (top, side) = plt.subplots(1, 2, figsize=(11, 5))
+    for ax, (i, j), title in ((top, (0, 1), "top view (X-Y)"), (side, (1, 2), "side view (Y-Z)")):
+        ax.plot(first["x_r"][:, i], first["x_r"][:, j], "k--", lw=1.5, label="reference x_r")
+        ax.plot(*first["x_r"][0, [i, j]], "ko", ms=4, label="start")
+        ax.plot(0.0, 0.0, "k+", ms=10, label="base origin")
+        for name, r in results.items():
+            ax.plot(r["x_e"][:, i], r["x_e"][:, j], color=color_of(name), lw=1, label=name)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(f"{'XYZ'[i]} [m]"); ax.set_ylabel(f"{'XYZ'[j]} [m]"); ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+    legend(top)
+    save(fig, "fig08_cartesian_path.png", "Figure 8: the tool point's path in the base frame, to scale (equal "
+         "aspect: a millimetre error is invisible here; figures 9-11 and the per-controller panels show it).")
 
     for i, ax_name in enumerate(AXES):
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
-        a1.plot(t, first["x_r"][:, i], "k--", lw=1.5, label="reference")
+        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [1, 1.4]})
+        a1.plot(t, first["x_r"][:, i], "k--", lw=1.5, label="reference x_r")
         for name, r in results.items():
-            a1.plot(r.t, r["x_e"][:, i], lw=1, label=name)
-            a2.plot(r.t, 1e3 * r.tracking_error(ax_name), lw=1, label=name)
-        a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel("error [mm]"); a2.set_xlabel("t [s]")
-        a1.legend(fontsize=7, ncol=3)
+            a1.plot(r.t, r["x_e"][:, i], color=color_of(name), lw=1, label=name)
+            err = np.maximum(1e3 * np.abs(r.tracking_error(ax_name)), 1e-7)
+            a2.semilogy(r.t, err, color=color_of(name), lw=0.8, label=name)
+        a2.axhline(1e3 * ERROR_FLOOR, color="0.4", ls=":", lw=1, label=f"floor {1e3 * ERROR_FLOOR:g} mm")
+        a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel(f"|x_r - x_e|, {ax_name.upper()} [mm]")
+        a2.set_xlabel("t [s]")
+        a2.set_ylim(bottom=max(a2.get_ylim()[0], 1e-6))
+        legend(a1, ncol=3); legend(a2, ncol=3)
         save(fig, f"fig{9 + i:02d}_{ax_name}_tracking.png",
-             f"Figure {9 + i}: {ax_name.upper()} of the tool point, every controller, with its error x_r - x_e beneath.")
+             f"Figure {9 + i}: {ax_name.upper()} of the tool point, every controller against the reference, and "
+             f"the error |x_r - x_e| beneath on a log scale (dotted: the {1e3 * ERROR_FLOOR:g} mm floor below which "
+             "the claims table ranks no controller).")
 
+    fig, axs = plt.subplots(len(results), 3, figsize=(12, 1.9 * len(results) + 0.6), sharex=True, squeeze=False)
+    for row, (name, r) in zip(axs, results.items()):
+        for ax, ax_name in zip(row, AXES):
+            e = 1e3 * r.tracking_error(ax_name)
+            ax.plot(r.t, e, color=color_of(name), lw=0.8)
+            ax.set_title(f"{name}: {ax_name.upper()}, RMS {np.sqrt(np.mean(e ** 2)):.3g} mm", fontsize=8)
+            ax.set_ylabel(f"x_r - x_e [mm]", fontsize=7)
+            ax.tick_params(labelsize=7)
+    for ax in axs[-1]:
+        ax.set_xlabel("t [s]", fontsize=8)
+    save(fig, "fig15_error_per_controller.png", "Tracking error x_r - x_e of the tool point, one row per controller "
+         "and one column per axis, each panel on its own scale (so that controllers whose errors differ by "
+         "a few per cent, such as ipsmc and power, can be read).")
+
+    tau_units = first.units["tau"]
     fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     for name, r in results.items():
         for j, ax in enumerate(axs.flat):
-            ax.plot(r.t, r["tau"][:, j] / 1e3, lw=0.7, label=name)
+            ax.plot(r.t, r["tau"][:, j] / 1e3, color=color_of(name), lw=0.7, label=name)
     for j, ax in enumerate(axs.flat):
-        ax.set_title(f"actuator {j + 1} [kN or kN m]", fontsize=9)
-    axs[0, 0].legend(fontsize=7)
-    save(fig, "fig12_control_forces.png", "Control forces of every actuator.")
+        ax.set_title(JOINT_NAMES[j], fontsize=9)
+        ax.set_ylabel(f"tau [k{tau_units[j]}]", fontsize=8)
+    for ax in axs[-1]:
+        ax.set_xlabel("t [s]", fontsize=8)
+    legend(axs[0, 0])
+    save(fig, "fig12_control_forces.png", "Applied actuator forces tau (after the saturation) of every controller, "
+         "per joint.")
 
     fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
-    labels = ("s_x [m/s]", "s_y [m/s]", "s_z [m/s]", "s_theta_x [rad/s]", "s_theta_a [rad/s]", "s_sigma [m/s]")
-    for name, r in results.items():
-        if "s" in r:
-            for j, ax in enumerate(axs.flat):
-                ax.plot(r.t, r["s"][:, j], lw=0.7, label=name)
+    task = first.columns.get("s", ("x", "y", "z", "theta_x", "theta_a", "sigma"))
+    s_units = first.units.get("s", ("m/s",) * 3 + ("rad/s",) * 2 + ("m/s",))
+    for name, r in sliding.items():
+        for j, ax in enumerate(axs.flat):
+            ax.semilogy(r.t, np.maximum(np.abs(r["s"][:, j]), 1e-12), color=color_of(name), lw=0.7, label=name)
     for j, ax in enumerate(axs.flat):
-        ax.set_title(labels[j], fontsize=9)
-    axs[0, 0].legend(fontsize=7)
-    save(fig, "fig13_sliding_variable.png", "The sliding variable s of the sliding-mode position loops.")
+        ax.set_title(f"s_{task[j]}", fontsize=9)
+        ax.set_ylabel(f"|s_{task[j]}| [{s_units[j]}]", fontsize=8)
+    for ax in axs[-1]:
+        ax.set_xlabel("t [s]", fontsize=8)
+    if sliding:
+        legend(axs[0, 0])
+    save(fig, "fig13_sliding_variable.png", "The sliding variable s (eq. 17, SI) of the sliding-mode position loops, "
+         "per task axis, log scale.")
 
-    fig, ax = plt.subplots(figsize=(9, 3.5))
+    fig, axs = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
     for name, r in results.items():
-        ax.plot(r.t, r["F_d"][:, 2] - r["F_e"][:, 2], lw=0.7, label=name)
-    ax.set_ylabel("F_d,z - F_e,z [N]"); ax.set_xlabel("t [s]"); ax.legend(fontsize=7)
-    save(fig, "fig14_force_error.png", "Vertical force error at the payload weld.")
+        if "F_e" in r:
+            for j, ax in enumerate(axs):
+                ax.plot(r.t, r["F_d"][:, j] - r["F_e"][:, j], color=color_of(name), lw=0.7, label=name)
+    for j, ax in enumerate(axs):
+        ax.set_ylabel(f"F_d,{'xyz'[j]} - F_e,{'xyz'[j]} [N]", fontsize=8)
+    axs[-1].set_xlabel("t [s]")
+    legend(axs[0], ncol=3)
+    save(fig, "fig14_force_error.png", "Force error F_d - F_e at the payload weld (the sensor's filtered reading), "
+         "per axis of the base frame.")
+
+    ly = {n: r for n, r in sliding.items() if r.lyapunov and "V" in r}
+    if ly:
+        fig, ax = plt.subplots(figsize=(9, 4))
+        some = next(iter(ly.values()))
+        for name, r in ly.items():
+            ax.semilogy(r.t, np.maximum(r["V"][:, 0], 1e-30), color=color_of(name), lw=0.8, label=name)
+        ax.axhline(some.lyapunov["bound"], color="k", ls="--", lw=1.2, label="bound (40)")
+        ax.axhline(some.lyapunov["bound_n_axes"], color="k", ls=":", lw=1.2, label="bound (40), n axes")
+        ax.set_xlabel("t [s]"); ax.set_ylabel(f"V = 1/2 s^T D_x s [{some.units['V'][0]}]")
+        legend(ax, ncol=3)
+        save(fig, "fig16_lyapunov.png", "Lyapunov function V(t) of the sliding-mode runs (log scale) against the "
+             "ultimate bound (40) as printed (dashed) and with n sigma phi for n axes (dotted).")
 
     if "ipsmc" in results:
         from heavyarm.diagrams.experiment.diagram import diagram_graphviz, render
@@ -156,37 +250,338 @@ def _md_table(head, rows):
     return "\n".join(lines)
 
 
-def claims_table(metrics: dict) -> tuple[list[list[str]], list[str]]:
+def _tv(m: Metrics) -> float:
+    """Summed total variation of the actuator forces per second [N/s, N m/s]."""
+    return sum(c.tv_per_s for c in m.chattering.values())
+
+
+def _versus(ours: float, theirs: float, other: str, better: float, floor: float) -> tuple[str, str]:
+    """One comparison of RMS errors [m]: (text, "met" | "not met" | "unresolved").  No percentage
+    when the other's error is below ``floor``: against a near-zero baseline a percentage says nothing."""
+    f = f"{1e3 * floor:g} mm"
+    if ours < floor and theirs < floor:
+        return f"both below {f} vs {other}", "unresolved"
+    if theirs < floor:
+        return f"{other} below {f}, ipsmc {1e3 * ours:.3g} mm", "not met"
+    imp = improvement(ours, theirs)
+    return f"{imp:+.1f} % vs {other}", "met" if imp >= better else "not met"
+
+
+def _chattering_claim(metrics: dict) -> tuple[list[str], str]:
+    """The row and the sentence of the chattering claim: IPSMC against power and sign, on the actuators'
+    total variation (TV) and high-frequency share (HF)."""
+    ours = metrics["ipsmc"]
+    others = [o for o in ("power", "sign") if o in metrics and metrics[o].success]
+    if not ours.success:
+        return ([CHATTER_CLAIM, "-", "-", "not reproduced (the run diverged)"],
+                f"- Chattering: the paper claims {CHATTER_CLAIM}; the ipsmc run diverged ({ours.message}).")
+    if ours.duration < AFTER:
+        return ([CHATTER_CLAIM, "-", "-", f"not evaluated (the run is shorter than {AFTER:g} s)"],
+                f"- Chattering: the paper claims {CHATTER_CLAIM}; the run is shorter than {AFTER:g} s, so this "
+                "claim is not evaluated.")
+    if not others:
+        return ([CHATTER_CLAIM, "-", "-", "not evaluated (needs the power and sign runs)"],
+                f"- Chattering: the paper claims {CHATTER_CLAIM}; neither power nor sign ran, so it is not evaluated.")
+    names = ["ipsmc"] + others
+    tv = {n: _tv(metrics[n]) for n in names}
+    hf = {n: metrics[n].chattering_index for n in names}
+    lower_tv = [o for o in others if tv["ipsmc"] < tv[o]]
+    lower_hf = [o for o in others if hf["ipsmc"] < hf[o]]
+    if len(lower_tv) == len(others) and len(lower_hf) == len(others):
+        verdict = "agrees"
+    elif not lower_tv and not lower_hf:
+        verdict = "does not agree"
+    else:
+        verdict = ("partly: lower TV than " + (", ".join(lower_tv) or "none") + "; lower HF share than "
+                   + (", ".join(lower_hf) or "none"))
+    measured = (f"TV {' / '.join(f'{tv[n] / 1e3:.4g}' for n in names)} kN/s, HF {' / '.join(f'{hf[n]:.3f}' for n in names)}"
+                f" ({' / '.join(names)})")
+    ratio = ", ".join(f"{tv[o] / tv['ipsmc']:.2g}x the TV of ipsmc for {o}" for o in others) if tv["ipsmc"] > 0 else ""
+    return ([CHATTER_CLAIM, measured, ratio or "-", verdict],
+            f"- Chattering: the paper claims {CHATTER_CLAIM}; the actuators' total variation per second is {measured}"
+            + (f" ({ratio})" if ratio else "") + f". Verdict: {verdict}.")
+
+
+def claims_table(metrics: dict, floor: float = ERROR_FLOOR) -> tuple[list[list[str]], list[str]]:
+    """The paper's claims against {controller: Metrics}: table rows [claim, measured, comparison, verdict]
+    and one sentence per claim.  Every verdict follows from the numbers: an error claim agrees when the
+    maximum error after 4 s is within the claim's bound and the RMS after 4 s is at least the claimed
+    per cent better than sign and power; comparisons where both errors are below ``floor`` [m] are
+    "not resolved" (no percentage); runs shorter than 4 s are "not evaluated"."""
     rows, words = [], []
     ours = metrics.get("ipsmc")
     if ours is None:
         return rows, ["The proposed controller (ipsmc) was not run, so the paper's claims are not checked."]
+    f = f"{1e3 * floor:g} mm"
     for ax, (claim, bound, better) in CLAIMS.items():
         late = ours.tracking_after_4s[ax]
-        err = late.max if late else ours.tracking[ax].max
-        imp = {}
-        for other in ("sign", "power"):
-            if other in metrics and metrics[other].tracking_after_4s[ax] and late:
-                imp[other] = improvement(late.rms, metrics[other].tracking_after_4s[ax].rms)
-        imp_text = ", ".join(f"{v:+.1f} % vs {k}" for k, v in imp.items()) or "-"
-        ok_err = err <= bound
-        ok_imp = better is None or (imp and all(v >= better for v in imp.values()))
-        verdict = "agrees" if ok_err and ok_imp else "does not agree"
+        if not ours.success:
+            rows.append([claim, "-", "-", "not reproduced (the run diverged)"])
+            words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the ipsmc run diverged ({ours.message}).")
+            continue
         if not late:
             verdict = f"not evaluated (the run ends before the claim's window after {AFTER:g} s)"
-        if not ours.success:
-            verdict = "not reproduced (the run diverged)"
-        if not late and ours.success:
             rows.append([claim, "-", "-", verdict])
             words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the run ends before {AFTER:g} s, "
                          f"so this claim is not evaluated.")
             continue
-        rows.append([claim, f"{1e3 * err:.2f} mm max after 4 s", imp_text, verdict])
+        err = late.max
+        ok_err = err <= bound
+        cmp = []
+        if better is not None:
+            for other in ("sign", "power"):
+                m = metrics.get(other)
+                if m is None or not m.tracking_after_4s[ax]:
+                    continue
+                if not m.success:
+                    cmp.append((f"{other} diverged", "met"))
+                    continue
+                cmp.append(_versus(late.rms, m.tracking_after_4s[ax].rms, other, better, floor))
+        status = {s for _, s in cmp}
+        if not ok_err or "not met" in status:
+            verdict = "does not agree"
+        elif better is not None and not cmp:
+            verdict = "within the bound; the improvement is not evaluated (no sign or power run)"
+        elif status == {"unresolved"}:
+            verdict = f"within the bound; the improvement is not resolved (both below {f})"
+        elif "unresolved" in status:
+            verdict = f"agrees where resolved (some errors below {f})"
+        else:
+            verdict = "agrees"
+        cmp_text = ", ".join(c for c, _ in cmp) or "-"
+        rows.append([claim, f"{1e3 * err:.3g} mm max, {1e3 * late.rms:.3g} mm RMS after 4 s", cmp_text, verdict])
         words.append(f"- {ax.upper()}: the paper claims {claim.lower()}; the simulation gives a maximum error of "
-                     f"{1e3 * err:.2f} mm after 4 s (bound {1e3 * bound:.0f} mm: {'within' if ok_err else 'outside'})"
-                     + (f", and an RMS improvement after 4 s of {imp_text} (claimed >= {better:g} %: "
-                        f"{'met' if ok_imp else 'not met'})" if better is not None else "") + f". Verdict: {verdict}.")
+                     f"{1e3 * err:.3g} mm after 4 s (bound {1e3 * bound:.0f} mm: {'within' if ok_err else 'outside'})"
+                     + (f", and on the RMS after 4 s: {cmp_text} (claimed >= {better:g} % better)"
+                        if better is not None else "") + f". Verdict: {verdict}.")
+    row, sentence = _chattering_claim(metrics)
+    rows.append(row)
+    words.append(sentence)
     return rows, words
+
+
+def provenance() -> dict:
+    """What made this report: git commit (with a flag for local changes outside reports/), Drake
+    version, date (UTC) and machine."""
+    import datetime
+    import importlib.metadata
+    import platform
+    import subprocess
+
+    def git(*args):
+        try:
+            p = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, timeout=10)
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return p.stdout.strip() if p.returncode == 0 else None
+
+    commit = git("rev-parse", "--short", "HEAD") if (ROOT / "pyproject.toml").is_file() else None
+    if commit is None:
+        commit = "not a git checkout"
+    elif git("status", "--porcelain", "--untracked-files=no", "--", ".", ":(exclude)reports"):
+        commit += " + local changes"
+    try:
+        drake = importlib.metadata.version("drake")
+    except importlib.metadata.PackageNotFoundError:
+        import pydrake
+        drake = getattr(pydrake, "__version__", "unknown")
+    from heavyarm.diagrams.experiment.bench import machine
+    m = machine()
+    return {"commit": commit, "drake": drake,
+            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+            "machine": f"{m['cpu']}, {m['cores']} cores, {platform.system()} {platform.machine()}",
+            "python": m["python"]}
+
+
+def _provenance_line(p: dict) -> str:
+    return (f"Provenance: commit `{p['commit']}`, Drake {p['drake']}, written {p['date']} on {p['machine']}, "
+            f"Python {p['python']}.")
+
+
+def _colors_line(names) -> str:
+    return ("Colours (the same in every figure and in the playback, where each arm's orange parts are painted "
+            "in its controller's colour): " + ", ".join(
+                f"{n} {COLOR_NAMES.get(color_of(n), 'grey')} (`{color_of(n)}`)" for n in names)
+            + "; black dashed: the plan.")
+
+
+def _doc(out: Path, name: str) -> str:
+    """A link to docs/<name> relative to the report folder ``out`` when both are in this checkout."""
+    target = ROOT / "docs" / name
+    try:
+        if target.exists() and Path(out).resolve().is_relative_to(ROOT):
+            return f"[docs/{name}]({os.path.relpath(target, Path(out).resolve())})"
+    except (OSError, ValueError):
+        pass
+    return f"`docs/{name}`"
+
+
+def _controllers_md(s: Scenario, names, out: Path) -> list[str]:
+    """What each controller is: its equations, which are the paper's and which baselines, and the reading taken."""
+    readings, errata = _doc(out, "readings.md"), _doc(out, "errata.md")
+    sm, fl = s.sliding_mode, s.force
+    unit = ("the law reads s in mm/s and gives N (N mm on the rotations): the paper's N-mm-s, converted at one "
+            "boundary" if sm.units == "mm" else "the law reads s in m/s and gives N (SI)")
+    scale = "W = I (force-level, as eq. 24 prints it)" if sm.reaching_scale == "force" else \
+        "W = D_y (the reaching term as an acceleration)"
+    if fl.mixing in ("task", "task_additive"):
+        pos = ", ".join(a for a, k in zip(TASK_AXES, fl.task_selection) if k)
+        force = ", ".join(a for a, k in zip(TASK_AXES, fl.task_selection) if not k)
+        mixing = (f"eq. 26 read in task space (ERRATA R3, P1, P5; {readings} section 1), `mixing: {fl.mixing}`: "
+                  "`tau = J_y^T [D_y delta_ddot_S + C_y delta_dot_S + G_y + S W rho(s) + (I - S) [F_f - F_d; 0]]`, "
+                  f"position control along {pos}, force control along {force or 'none'}")
+    else:
+        mixing = (f"eq. 26 on joints, `mixing: {fl.mixing}` (ERRATA P4): `tau = S tau_p + (I - S) tau_f` with the "
+                  f"joint selection {fl.selection}")
+    payload = s.controller_model.payload_weight
+    model_note = (" (the hybrid loops' position model without the payload: the joint additive reading, ERRATA P4)"
+                  if fl.mixing == "additive" else "")
+    lines = ["## The controllers", "",
+             f"Every controller runs on the same plant, plan, disturbance and seed; every model is the controllers' "
+             f"model (`controller_model`: the arm with a {payload:g} N payload){model_note}, and every controller "
+             "gets the same compensation of the believed joint friction. The readings taken are argued in "
+             f"{readings}; ERRATA ids name sections of {errata}.", "",
+             "- **ipsmc** (the paper's proposal): the hybrid loop of figure 5. Impedance filter, eqs. 12-13, on the "
+             "plan (ERRATA R5): `x_d = x_r + H(s) (F_d - F_e)`, `H(s) = 1 / (M_d s^2 + B_d s + K_d)`; tracking error and "
+             "sliding surface, eqs. 14, 15, 17: `e = x_d - x_e`, `delta_dot = xdot_d + Lambda e`, `s = e_dot + Lambda e`; "
+             "position law, eq. 24: `F_p = D_x delta_ddot + C_x delta_dot + G_x + W rho(s)` with the reaching law of "
+             "eq. 19, `rho(s) = eps nfal(s, alpha1, alpha2, mu) + k1 |s|^beta1 sign(s) + k2 |s|^beta2 sign(s)`, nfal of "
+             f"eq. 18 (the k2 term with sign(s): ERRATA S1; nfal at |s| = mu: S2); {unit} (ERRATA R1), {scale} (P6); "
+             f"force law, eq. 25: `F_f = F_d + K_fp (F_d - F_e)`; selection: {mixing}.",
+             f"- **power** (the paper's comparison law): the same loop with `rho(s) = eps |s|^alpha sign(s)`, "
+             f"alpha = {sm.laws.power_alpha:g}; the paper names the common power law but does not print it.",
+             "- **sign** (the paper's comparison law): the same loop with the step law `rho(s) = eps sign(s)` that "
+             "section 3.2 starts from.",
+             f"- **computed_torque** (a baseline, not in the paper): Drake's InverseDynamicsController on the joint plan, "
+             f"`tau = M(q) (qddot_r + 2 omega_n (qdot_r - qdot) + omega_n^2 (q_r - q)) + C(q, qdot) qdot + G(q)`, "
+             f"omega_n = {s.baselines.omega_n:g} rad/s; no impedance filter, no force loop.",
+             "- **impedance** (a baseline, not in the paper): the impedance filter of eqs. 12-13 and a task-space "
+             "computed torque on its output, `F = D_y (yddot_d + 2 omega_n e_dot + omega_n^2 e) + C_y delta_dot + G_y`, "
+             f"`tau = J_y^T F` (the sliding-mode loop with a linear law and W = D_y), omega_n = {s.baselines.omega_n:g} "
+             "rad/s; no force loop.", ""]
+    return lines
+
+
+
+def _parameters_md(s: Scenario) -> list[str]:
+    """The key parameters, read from the scenario (no pipes inside cells: the tables are markdown)."""
+    imp, sm, p, fl, d, tr = s.impedance, s.sliding_mode, s.sliding_mode.laws, s.force, s.disturbance, s.trajectory
+    if fl.mixing in ("task", "task_additive"):
+        sel = (f"{fl.mixing}; task S = {[int(x) for x in fl.task_selection]} on [x, y, z, theta_x, theta_a, sigma] "
+               "(1 = position)")
+    else:
+        sel = f"{fl.mixing}; joint S = {[int(x) for x in fl.selection]} on q1..q6 (1 = position)"
+    filt = (f"first order, tau = {1e3 * fl.sensor_filter:.3g} ms ({1 / (2 * np.pi * fl.sensor_filter):.3g} Hz)"
+            if fl.sensor_filter > 0 else "none")
+    sgn = {"sign": "sign(qdot) (literal)", "tanh": f"tanh(qdot / {d.sign_velocity:g})",
+           "threshold": f"sign(qdot) where abs(qdot) > {d.sign_velocity:g}"}.get(d.sign_form, d.sign_form)
+    per = ("[sin, cos, sin](w t) on joints 1-3" if d.periodic_where == "joints123"
+           else "[sin, cos, sin](w t) as a tool force")
+    dist = (f"{d.scale:g} x ({d.sign_gain:g} {sgn} + {d.viscous_gain:g} qdot + {d.periodic_amplitude:g} {per}, "
+            f"w = {d.periodic_frequency:.4g} rad/s" + (f", + white noise std {d.noise_std:g}" if d.noise_std else "")
+            + ")") if d.enabled else "off"
+    plan = (f"quintic q_init -> q_end over {tr.plan_duration:g} s, then hold" if tr.kind == "quintic"
+            else "the paper's cubic (ERRATA E2)")
+
+    def body(b):
+        k = b.link_mass_scale * np.asarray(b.link_mass_scales, float)
+        scales = f"{k[0]:g}" if np.all(k == k[0]) else ", ".join(f"{x:g}" for x in k)
+        return (f"payload {b.payload_weight:g} N ({b.payload_mass:.4g} kg); link mass scale {scales}; "
+                f"friction f_v = {b.f_v:g}, f_s = {b.f_s:g}")
+
+    rows = [
+        ["impedance M_d, B_d, K_d (eq. 12)", f"{imp.M_d:g} kg, {imp.B_d:g} N s/m, {imp.K_d:g} N/m",
+         f"= {imp.M_d / 1e3:g} N s^2/mm, {imp.B_d / 1e3:g} N s/mm, {imp.K_d / 1e3:g} N/mm (ERRATA E7, P2)"],
+        ["Lambda (eqs. 15, 17)", f"{sm.Lambda:g} 1/s", "ERRATA E5"],
+        ["reaching law (eqs. 18-19)", f"eps = {p.eps:g}, alpha1 = {p.alpha1:g}, alpha2 = {p.alpha2:g}, mu = {p.mu:g}, "
+         f"phi = {p.phi:g}, k1 = {p.k1:g}, beta1 = {p.beta1:g}, k2 = {p.k2:g}, beta2 = {p.beta2:g}; power law alpha "
+         f"= {p.power_alpha:g}", f"nfal {p.nfal_variant}, k2 term {'as printed' if p.literal_k2 else 'with sign(s)'} "
+         "(ERRATA S1, S2)"],
+        ["unit reading of the law", f"units: {sm.units}, reaching_scale: {sm.reaching_scale}",
+         "s in mm/s, output in N (ERRATA R1)" if sm.units == "mm" else "s in m/s, output in N (SI)"],
+        ["K_fp (eq. 25)", f"{fl.K_fp:g}", "not in the paper: a project choice (ERRATA R5)"],
+        ["selection and mixing (eq. 26)", sel, "ERRATA R3, P4"],
+        ["force sensor filter", filt, "ERRATA R4"],
+        ["disturbance f_dis", dist, "N or N m per joint (ERRATA E6, R4)"],
+        ["plan", plan, "ERRATA E4, R6"],
+        ["plant (simulated)", body(s.plant) + f"; boom {s.plant.boom.model}", "truth"],
+        ["controller_model (believed)", body(s.controller_model), "every controller's model"],
+        ["baselines omega_n", f"{s.baselines.omega_n:g} rad/s", "computed_torque, impedance"],
+        ["time step, duration, seed", f"{1e3 * s.time_step:g} ms, {s.duration:g} s, {s.seed}",
+         "plant step = controller period"],
+    ]
+    return ["## Key parameters", "", "Read from the scenario that ran (`scenario.yaml` holds every field).", "",
+            _md_table(["parameter", "value", "unit, reading"], rows), ""]
+
+
+def _plan_md(results: dict) -> list[str]:
+    check = next((r.plan_check for r in results.values() if r.plan_check), None)
+    if check is None:
+        return ["## The plan against the joint limits", "", "The plan was not checked (no plan_check in the results).", ""]
+    vel, eff = np.asarray(check["velocity_ratio"]), np.asarray(check["effort_ratio"])
+    iv, ie = int(np.argmax(vel)), int(np.argmax(eff))
+    peak = (f"peak speed {100 * vel[iv]:.1f} % of its limit ({JOINT_NAMES[iv]}), peak effort {100 * eff[ie]:.1f} % "
+            f"({JOINT_NAMES[ie]}; the nominal model's inverse dynamics along the plan)")
+    if check["feasible"]:
+        text = f"The plan is within the joint velocity and effort limits: {peak}."
+    else:
+        text = ("The plan exceeds the joint limits (Drake does not enforce velocity limits, so the run went ahead): "
+                + "; ".join(check["messages"]) + f". {peak}.")
+    return ["## The plan against the joint limits", "", text + " (ERRATA R6)", ""]
+
+
+def _lyapunov_md(results: dict) -> list[str]:
+    runs = {n: r for n, r in results.items() if n in SLIDING_MODE and r.lyapunov}
+    lines = ["## Bound (40) on the logs", ""]
+    if not runs:
+        return lines + ["No sliding-mode run, so bound (40) is not checked.", ""]
+    unit = next(iter(runs.values())).units.get("V", ("",))[0]
+    rows, words = [], []
+    for n, r in runs.items():
+        ly = r.lyapunov
+        informative = ly["tightness"] >= INFORMATIVE
+        rows.append([n, f"{ly['V_max_after_1s']:.3g}", f"{ly['bound']:.3g}", f"{ly['bound_n_axes']:.3g}",
+                     "yes" if ly["holds"] else "no", "yes" if ly["holds_n_axes"] else "no", f"{ly['tightness']:.2g}",
+                     f"{ly['lambda']:.3g}", f"{ly['s_bound']:.3g}"])
+        words.append(f"- {n}: max V after 1 s is {ly['V_max_after_1s']:.3g} {unit} against the bound {ly['bound']:.3g} "
+                     f"{unit} ({'holds' if ly['holds'] else 'violated'}; n-axes bound {ly['bound_n_axes']:.3g}: "
+                     f"{'holds' if ly['holds_n_axes'] else 'violated'}); V_max / bound = {ly['tightness']:.2g}, so the "
+                     + ("bound is informative." if informative else
+                        f"bound is not informative (far below: a bound that is {1 / max(ly['tightness'], 1e-300):.2g} "
+                        f"times the measured V says nothing about this run; informative from {INFORMATIVE:g})."))
+    return lines + [
+        "V(t) = 1/2 s^T D_x s on the controllers' model, in the law's units, against eps sigma phi / (2 lambda) with "
+        "lambda = lambda_min(K) / lambda_max(D_x), K = k1 + k2 (ERRATA S5-S7); the n-axes bound is n times it.", "",
+        _md_table(["controller", f"max V after 1 s [{unit}]", f"bound (40) [{unit}]", f"n-axes bound [{unit}]", "holds",
+                   "holds (n axes)", "V_max / bound", "lambda [1/s]", "implied max abs(s)"], rows), ""] + words + [""]
+
+
+def _ablation_md(out: Path) -> list[str]:
+    """A compact table of ``heavyarm ablation``'s result beside the report (``out.parent / "ablation"``)."""
+    path = Path(out).parent / "ablation" / "ablation.json"
+    lines = ["## Interpretation ablation", ""]
+    if not path.is_file():
+        return lines + ["No ablation beside this report: `heavyarm ablation` writes one (into "
+                        f"`{Path(out).parent.name}/ablation/`), from the first reading to this one, one interpretation "
+                        "at a time.", ""]
+    try:
+        rows = json.loads(path.read_text())
+        shown = [c for c in ("ipsmc", "power", "sign") if c in rows[0]["runs"]]
+        table = []
+        for r in rows:
+            cells = []
+            for c in shown:
+                m = r["runs"][c]
+                tv = sum(x["tv_per_s"] for x in m["chattering"].values()) / 1e3
+                cells.append(f"{1e3 * m['tracking']['y']['rms']:.3g} / {tv:.4g}" if m["success"] else "diverged")
+            table.append([r["label"], r["reading"]] + cells)
+    except (ValueError, KeyError, IndexError, TypeError) as exc:
+        return lines + [f"`{path}` could not be read ({type(exc).__name__}: {exc}); `heavyarm ablation` rewrites it.", ""]
+    return lines + [
+        "From the project's first reading (`paper_si`) one interpretation at a time, each on top of the previous ones; "
+        "every controller per step in [ablation/ablation.md](../ablation/ablation.md). Y RMS over the run [mm] / "
+        "summed actuator TV [kN/s]:", "",
+        _md_table(["step", "reading"] + [f"{c} Y RMS / TV" for c in shown], table), ""]
 
 
 def write_report(results: dict, scenario: Scenario, out: Path) -> None:
@@ -194,6 +589,7 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
 
     ``out`` must be new or an earlier heavyarm report (OutputError otherwise, before anything is written).
     """
+    out = Path(out)
     staging = Staging(out, make_parent=True)
     tmp = staging.path
     try:
@@ -215,29 +611,42 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                                 m.force_error.rms_norm if m.force_error else nan, m.saturation_share])
         (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
         figs = _figures(results, scenario, tmp / "figures")
-        from heavyarm.diagrams.experiment.playback import FPS, write_static_html
         playback_size = write_static_html(results, tmp / "playback.html", FPS)
         claims, words = claims_table(metrics)
         diverged = [f"- **{n}** diverged: {m.message}." for n, m in metrics.items() if not m.success]
+        first = results[next(iter(results))]
+        step = float(np.max(np.linalg.norm(np.diff(first["x_r"][:, :3], axis=0), axis=1))) if len(first.t) > 1 else 0.0
         md = [f"# heavyarm: {scenario.name}", "", scenario.description.strip(), "",
-              f"Simulated {results[next(iter(results))].t[-1]:.2f} s on a discrete MultibodyPlant (time step "
+              _provenance_line(provenance()), "",
+              f"Simulated {first.t[-1]:.2f} s on a discrete MultibodyPlant (time step "
               f"{scenario.time_step * 1e3:g} ms, SAP), every controller on the same plant, plan, disturbance and seed "
-              f"({scenario.seed}). Errors are x_r - x_e of the tool point (frame T) against the planned reference.",
-              "", "## Results", "", _md_table(HEAD, _headline(metrics)), "",
-              "Definitions: RMS and maximum of the error over the run and after 4 s (the regime the paper "
-              f"discusses); 'HF share' is the mean over the six actuators of the share of signal power above "
-              f"{HF_CUTOFF:g} Hz (linearly detrended, t >= 1 s); 'TV' the summed total variation per second of the "
-              "actuator forces (N/s and N m/s); improvement of A over B = 100 (RMS_B - RMS_A) / RMS_B.", ""]
+              f"({scenario.seed}). Errors are x_r - x_e of the tool point (frame T) against the planned reference.", "",
+              _colors_line(results), ""]
+        md += _controllers_md(scenario, results, out) + _parameters_md(scenario) + _plan_md(results)
+        md += ["## Results", "", _md_table(HEAD, _headline(metrics)), "",
+               "Definitions: RMS and maximum of the error over the run and after 4 s (the regime the paper "
+               f"discusses); 'HF share' is the mean over the six actuators of the share of signal power above "
+               f"{HF_CUTOFF:g} Hz (linearly detrended, t >= 1 s); 'TV' the summed total variation per second of the "
+               "actuator forces (N/s and N m/s); improvement of A over B = 100 (RMS_B - RMS_A) / RMS_B.", ""]
         if diverged:
             md += ["## Runs that diverged", ""] + diverged + [""]
         md += ["## The paper's claims beside the simulation", "",
-               _md_table(["paper's claim", "measured (ipsmc)", "improvement after 4 s", "verdict"], claims), ""]
+               _md_table(["paper's claim", "measured (ipsmc)", "against sign and power (RMS after 4 s)", "verdict"],
+                         claims), "",
+               f"No percentage is given when both errors are below {1e3 * ERROR_FLOOR:g} mm: that is 1/100 of the "
+               "smallest error the paper reports (Z within 1 cm), and a ranking below it would rest on differences far "
+               f"smaller than one step of the sampled plan (the tool moves up to {1e3 * step:.3g} mm per "
+               f"{scenario.time_step * 1e3:g} ms step here) and than anything the paper's experiment could resolve; "
+               "so the report does not turn them into percentages.", ""]
         md += words + [""]
+        md += _lyapunov_md(results) + _ablation_md(out)
         md += ["## Playback", "",
                f"[playback.html](playback.html): every arm replaying its run side by side in Meshcat "
                f"({FPS:g} frames per second, {playback_size / 1e6:.1f} MB, opens offline; Open Controls > "
                "Animations to play, pause and scrub). From the front arm back, 7 m apart: "
-               f"{', '.join(results)}. Black lines: the planned tool path; coloured: each controller's actual path.", ""]
+               f"{', '.join(f'{n} ({COLOR_NAMES.get(color_of(n), color_of(n))})' for n in results)}; each arm's "
+               "orange parts are painted in its controller's colour. Black lines: the planned tool path; coloured: each "
+               "controller's actual path.", ""]
         md += ["## Figures", ""] + [f"![{c}](figures/{n})\n\n{c}\n" for n, c in figs]
         md += ["## Files", "", "`metrics.json`, `metrics.csv`, `series_<controller>.npz` (every logged signal, "
                "rows = samples), `scenario.yaml` (exactly what ran), `playback.html`."]
@@ -255,6 +664,7 @@ def _inline(text: str) -> str:
     import re
     out = html.escape(text)
     out = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', out)
+    out = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
     return re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
 
 
@@ -266,7 +676,7 @@ def _html(md: str, folder: Path) -> str:
     def flush_table():
         if table:
             rows = [r for r in table if not set(r.replace("|", "").strip()) <= {"-"}]
-            cells = [[html.escape(c.strip()) for c in r.strip().strip("|").split("|")] for r in rows]
+            cells = [[_inline(c.strip()) for c in r.strip().strip("|").split("|")] for r in rows]
             body.append("<table><tr>" + "".join(f"<th>{c}</th>" for c in cells[0]) + "</tr>"
                         + "".join("<tr>" + "".join(f"<td>{c}</td>" for c in r) + "</tr>" for r in cells[1:])
                         + "</table>")
