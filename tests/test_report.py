@@ -160,3 +160,9 @@ def test_the_ablation_table_is_included_when_it_exists_beside_the_report(short_r
     text = "\n".join(lines)
     assert "[ablation/ablation.md](../ablation/ablation.md)" in text
     assert "| step one | R1 | 1.6 / 30 | 1.6 / 30 | 1.6 / 30 |" in text
+
+
+def test_actuator_units_follow_the_joints():
+    """The actuator plots label each joint with its own unit: N on the prismatic joints, N m on the revolute."""
+    from heavyarm.diagrams.recipe.figure5 import JOINT_UNITS, SIGNALS
+    assert SIGNALS["tau"][1] == tuple("N" if u == "m" else "N m" for u in JOINT_UNITS) == ("N", "N m", "N m", "N", "N", "N m")

@@ -82,6 +82,12 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     def legend(ax, **kw):
         ax.legend(fontsize=7, **kw)
 
+    order = {n: len(results) - i for i, n in enumerate(results)}
+
+    def style(name, lw=0.9):
+        """Colour, width and draw order of ``name``: the first controller (ipsmc) is drawn on top."""
+        return {"color": color_of(name), "lw": lw, "zorder": 2 + order.get(name, 0), "label": name}
+
     units = first.units["state"]
 
     def joint_grid(value, scale, ylabel, plan, name, caption):
@@ -92,7 +98,8 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
             if plan:
                 ax.plot(t, first["state_r"][:, i] * k, "k--", lw=1.5, label="plan q_r")
             for n, r in results.items():
-                ax.plot(r.t, value(r)[:, i] * k, color=color_of(n), lw=0.9, label=n)
+                ax.plot(r.t, value(r)[:, i] * k, **style(n))
+            ax.ticklabel_format(axis="y", useOffset=False)
             ax.set_title(JOINT_NAMES[i], fontsize=9)
             ax.set_ylabel(ylabel.format(joint=JOINT_NAMES[i].split("_")[0], unit=u), fontsize=8)
         for ax in axs[-1]:
@@ -113,7 +120,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         ax.plot(*first["x_r"][0, [i, j]], "ko", ms=4, label="start")
         ax.plot(0.0, 0.0, "k+", ms=10, label="base origin")
         for name, r in results.items():
-            ax.plot(r["x_e"][:, i], r["x_e"][:, j], color=color_of(name), lw=1, label=name)
+            ax.plot(r["x_e"][:, i], r["x_e"][:, j], **style(name, 1.0))
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel(f"{'XYZ'[i]} [m]"); ax.set_ylabel(f"{'XYZ'[j]} [m]"); ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)
@@ -125,9 +132,9 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
         fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [1, 1.4]})
         a1.plot(t, first["x_r"][:, i], "k--", lw=1.5, label="reference x_r")
         for name, r in results.items():
-            a1.plot(r.t, r["x_e"][:, i], color=color_of(name), lw=1, label=name)
+            a1.plot(r.t, r["x_e"][:, i], **style(name, 1.0))
             err = np.maximum(1e3 * np.abs(r.tracking_error(ax_name)), 1e-7)
-            a2.semilogy(r.t, err, color=color_of(name), lw=0.8, label=name)
+            a2.semilogy(r.t, err, **style(name, 0.8))
         a2.axhline(1e3 * ERROR_FLOOR, color="0.4", ls=":", lw=1, label=f"floor {1e3 * ERROR_FLOOR:g} mm")
         a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel(f"|x_r - x_e|, {ax_name.upper()} [mm]")
         a2.set_xlabel("t [s]")
@@ -152,11 +159,11 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
          "and one column per axis, each panel on its own scale (so that controllers whose errors differ by "
          "a few per cent, such as ipsmc and power, can be read).")
 
-    tau_units = first.units["tau"]
+    tau_units = tuple("N" if u == "m" else "N m" for u in units[:6])   # the joints' own units: m -> N, rad -> N m
     fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
     for name, r in results.items():
         for j, ax in enumerate(axs.flat):
-            ax.plot(r.t, r["tau"][:, j] / 1e3, color=color_of(name), lw=0.7, label=name)
+            ax.plot(r.t, r["tau"][:, j] / 1e3, **style(name, 0.7))
     for j, ax in enumerate(axs.flat):
         ax.set_title(JOINT_NAMES[j], fontsize=9)
         ax.set_ylabel(f"tau [k{tau_units[j]}]", fontsize=8)
@@ -171,7 +178,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     s_units = first.units.get("s", ("m/s",) * 3 + ("rad/s",) * 2 + ("m/s",))
     for name, r in sliding.items():
         for j, ax in enumerate(axs.flat):
-            ax.semilogy(r.t, np.maximum(np.abs(r["s"][:, j]), 1e-12), color=color_of(name), lw=0.7, label=name)
+            ax.semilogy(r.t, np.maximum(np.abs(r["s"][:, j]), 1e-12), **style(name, 0.7))
     for j, ax in enumerate(axs.flat):
         ax.set_title(f"s_{task[j]}", fontsize=9)
         ax.set_ylabel(f"|s_{task[j]}| [{s_units[j]}]", fontsize=8)
@@ -186,7 +193,7 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     for name, r in results.items():
         if "F_e" in r:
             for j, ax in enumerate(axs):
-                ax.plot(r.t, r["F_d"][:, j] - r["F_e"][:, j], color=color_of(name), lw=0.7, label=name)
+                ax.plot(r.t, r["F_d"][:, j] - r["F_e"][:, j], **style(name, 0.7))
     for j, ax in enumerate(axs):
         ax.set_ylabel(f"F_d,{'xyz'[j]} - F_e,{'xyz'[j]} [N]", fontsize=8)
     axs[-1].set_xlabel("t [s]")
@@ -196,16 +203,22 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
 
     ly = {n: r for n, r in sliding.items() if r.lyapunov and "V" in r}
     if ly:
-        fig, ax = plt.subplots(figsize=(9, 4))
-        some = next(iter(ly.values()))
-        for name, r in ly.items():
-            ax.semilogy(r.t, np.maximum(r["V"][:, 0], 1e-30), color=color_of(name), lw=0.8, label=name)
-        ax.axhline(some.lyapunov["bound"], color="k", ls="--", lw=1.2, label="bound (40)")
-        ax.axhline(some.lyapunov["bound_n_axes"], color="k", ls=":", lw=1.2, label="bound (40), n axes")
-        ax.set_xlabel("t [s]"); ax.set_ylabel(f"V = 1/2 s^T D_x s [{some.units['V'][0]}]")
-        legend(ax, ncol=3)
-        save(fig, "fig16_lyapunov.png", "Lyapunov function V(t) of the sliding-mode runs (log scale) against the "
-             "ultimate bound (40) as printed (dashed) and with n sigma phi for n axes (dotted).")
+        fig, axs = plt.subplots(1, len(ly), figsize=(4 * len(ly) + 1, 3.8), sharey=True, squeeze=False)
+        late = [r["V"][r.t >= 1.0, 0] for r in ly.values()]
+        floor = min((v[v > 0].min() for v in late if (v > 0).any()), default=1e-12) / 100
+        for ax, (name, r) in zip(axs[0], ly.items()):
+            ax.semilogy(r.t, np.maximum(r["V"][:, 0], floor), color=color_of(name), lw=0.9, label=f"V, {name}")
+            ax.axhline(r.lyapunov["bound"], color="k", ls="--", lw=1.2, label="bound (40)")
+            ax.axhline(r.lyapunov["bound_n_axes"], color="k", ls=":", lw=1.2, label="bound (40), n axes")
+            ax.axvline(1.0, color="0.6", lw=0.8)
+            ax.set_title(f"{name}: V_max / bound = {r.lyapunov['tightness']:.2g}", fontsize=9)
+            ax.set_xlabel("t [s]")
+            legend(ax)
+        axs[0, 0].set_ylabel(f"V = 1/2 s^T D_x s [{next(iter(ly.values())).units['V'][0]}]")
+        axs[0, 0].set_ylim(bottom=floor)
+        save(fig, "fig16_lyapunov.png", "Lyapunov function V(t) of each sliding-mode run (log scale) against the "
+             "ultimate bound (40) as printed (dashed) and with n sigma phi for n axes (dotted); the check starts "
+             "after the transient (grey line, 1 s).")
 
     if "ipsmc" in results:
         from heavyarm.diagrams.experiment.diagram import diagram_graphviz, render
@@ -296,7 +309,7 @@ def _chattering_claim(metrics: dict) -> tuple[list[str], str]:
                    + (", ".join(lower_hf) or "none"))
     measured = (f"TV {' / '.join(f'{tv[n] / 1e3:.4g}' for n in names)} kN/s, HF {' / '.join(f'{hf[n]:.3f}' for n in names)}"
                 f" ({' / '.join(names)})")
-    ratio = ", ".join(f"{tv[o] / tv['ipsmc']:.2g}x the TV of ipsmc for {o}" for o in others) if tv["ipsmc"] > 0 else ""
+    ratio = (", ".join(f"{o} {tv[o] / tv['ipsmc']:.2g}x" for o in others) + " the TV of ipsmc") if tv["ipsmc"] > 0 else ""
     return ([CHATTER_CLAIM, measured, ratio or "-", verdict],
             f"- Chattering: the paper claims {CHATTER_CLAIM}; the actuators' total variation per second is {measured}"
             + (f" ({ratio})" if ratio else "") + f". Verdict: {verdict}.")
@@ -536,6 +549,7 @@ def _lyapunov_md(results: dict) -> list[str]:
     if not runs:
         return lines + ["No sliding-mode run, so bound (40) is not checked.", ""]
     unit = next(iter(runs.values())).units.get("V", ("",))[0]
+    s_unit = "mm/s" if unit == "N mm" else "m/s"
     rows, words = [], []
     for n, r in runs.items():
         ly = r.lyapunov
@@ -553,7 +567,8 @@ def _lyapunov_md(results: dict) -> list[str]:
         "V(t) = 1/2 s^T D_x s on the controllers' model, in the law's units, against eps sigma phi / (2 lambda) with "
         "lambda = lambda_min(K) / lambda_max(D_x), K = k1 + k2 (ERRATA S5-S7); the n-axes bound is n times it.", "",
         _md_table(["controller", f"max V after 1 s [{unit}]", f"bound (40) [{unit}]", f"n-axes bound [{unit}]", "holds",
-                   "holds (n axes)", "V_max / bound", "lambda [1/s]", "implied max abs(s)"], rows), ""] + words + [""]
+                   "holds (n axes)", "V_max / bound", "lambda [1/s]", f"implied max abs(s) [{s_unit}]"], rows),
+        ""] + words + [""]
 
 
 def _ablation_md(out: Path) -> list[str]:

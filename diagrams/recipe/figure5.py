@@ -29,7 +29,7 @@ G = parts.G
 TASK = ("x", "y", "z", "theta_x", "theta_a", "sigma")
 TASK_UNITS = ("m", "m", "m", "rad", "rad", "m")
 JOINT_UNITS = ("m", "rad", "rad", "m", "m", "rad")
-FORCE_UNITS = ("N", "N", "N", "N m", "N m", "N")        # joint forces: prismatic N, revolute N m
+FORCE_UNITS = ("N", "N m", "N m", "N", "N", "N m")      # joint forces: prismatic N, revolute N m
 SIGNALS = {   # name -> (columns, units): what every diagram logs, every control period
     "state": (tuple(JOINT_NAMES) + tuple(f"{j}_dot" for j in JOINT_NAMES),
               JOINT_UNITS + tuple(f"{u}/s" for u in JOINT_UNITS)),
