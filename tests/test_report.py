@@ -145,6 +145,7 @@ def test_write_report_writes_every_figure_and_section(short_report):
     assert "not informative" in md                                  # bound (40) on the paper's numbers
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == md.count("](figures/") and "<strong>ipsmc</strong>" in html
+    assert f"background:{playback.color_of('ipsmc')}" in html                  # the legend's colour swatches
     assert report.recompute_metrics(out) == __import__("json").loads((out / "metrics.json").read_text())
 
 
@@ -166,3 +167,8 @@ def test_actuator_units_follow_the_joints():
     """The actuator plots label each joint with its own unit: N on the prismatic joints, N m on the revolute."""
     from heavyarm.diagrams.recipe.figure5 import JOINT_UNITS, SIGNALS
     assert SIGNALS["tau"][1] == tuple("N" if u == "m" else "N m" for u in JOINT_UNITS) == ("N", "N m", "N m", "N", "N", "N m")
+
+
+def test_docs_are_linked_relative_to_a_report_inside_the_checkout(tmp_path):
+    assert report._doc(report.ROOT / "reports" / "paper", "readings.md") == "[docs/readings.md](../../docs/readings.md)"
+    assert report._doc(tmp_path / "rep", "errata.md") == "`docs/errata.md`"

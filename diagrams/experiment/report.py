@@ -680,6 +680,8 @@ def _inline(text: str) -> str:
     out = html.escape(text)
     out = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', out)
     out = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", out)
+    out = re.sub(r"`(#[0-9A-Fa-f]{6})`", r'<span style="display:inline-block;width:.9em;height:.9em;'
+                 r'vertical-align:middle;background:\1"></span> <code>\1</code>', out)   # a colour: its swatch
     return re.sub(r"`([^`]+)`", r"<code>\1</code>", out)
 
 
