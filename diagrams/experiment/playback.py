@@ -20,6 +20,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from heavyarm.diagrams.experiment.output import write_html
 from heavyarm.diagrams.recipe.plant import urdf_text
+from heavyarm.urdf.generate_urdf import FLEXIBLE_URDF
 from heavyarm.systems.kinematics import JOINT_NAMES
 
 FPS = 20.0          # frames per second of the recording: 10 s of five arms is about 0.3 MB of frames
@@ -56,13 +57,20 @@ def painted_urdf(controller: str, text: str | None = None) -> str:
     return text.replace('<robot name="heavy_long_arm">', f'<robot name="{controller}">').replace(ARM_PAINT, paint)
 
 
-def _scene(controllers):
+BEND_SCALE = 10.0   # the flexible boom's bending angles are drawn this many times larger (stated in the report)
+
+
+def _scene(controllers, flexible=()):
+    """The arms side by side; those in ``flexible`` from the flexible boom's URDF (its segments bend)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
-    text = urdf_text()
+    text, flex_text = urdf_text(), None
     models = []
     for i, name in enumerate(controllers):
-        (model,) = Parser(plant).AddModelsFromString(painted_urdf(name, text), "urdf")
+        if name in flexible:
+            flex_text = flex_text or urdf_text(path=FLEXIBLE_URDF)
+        (model,) = Parser(plant).AddModelsFromString(painted_urdf(name, flex_text if name in flexible else text),
+                                                     "urdf")
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", model),
                          RigidTransform([SPACING * i, 0.0, 0.0]))
         models.append(model)
@@ -73,7 +81,8 @@ def _scene(controllers):
 def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
     """Loads the arms and lines into ``meshcat`` and publishes the replay as its recording."""
     controllers = list(results)
-    builder, plant, scene_graph, models = _scene(controllers)
+    flexible = [c for c, r in results.items() if "plant_state" in r.signals]
+    builder, plant, scene_graph, models = _scene(controllers, flexible)
     viz = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                          MeshcatVisualizerParams(publish_period=1.0 / fps))
     diagram = builder.Build()
@@ -99,7 +108,12 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
     index = np.minimum(np.searchsorted(t, frames - 1e-9), len(t) - 1)
     meshcat.StartRecording(frames_per_second=fps, set_visualizations_while_recording=False)
     for k, tf in zip(index, frames):
-        for js, r in zip(joints, results.values()):
+        for js, model, (name, r) in zip(joints, models, results.items()):
+            if name in flexible:        # every position of the bent boom, its bending drawn BEND_SCALE x
+                x = r["plant_state"][min(k, len(r["plant_state"]) - 1)]
+                nq = plant.num_positions(model)
+                plant.SetPositions(plant_ctx, model, _exaggerated(plant, model, x[:nq]))
+                continue
             q = r["state"][min(k, len(r["state"]) - 1), :6]
             for joint, qi in zip(js, q):
                 joint.set_translation(plant_ctx, qi) if hasattr(joint, "set_translation") else joint.set_angle(plant_ctx, qi)
@@ -107,6 +121,18 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
         viz.ForcedPublish(viz_ctx)
     meshcat.StopRecording()
     meshcat.PublishRecording()
+
+
+def _exaggerated(plant, model, q) -> np.ndarray:
+    """The flexible arm's positions ``q`` (the model instance's own order) with its bending angles
+    (the ``bend*`` joints) times BEND_SCALE."""
+    q = np.array(q, dtype=float)
+    joints = [plant.get_joint(i) for i in plant.GetJointIndices(model)]
+    first = min(j.position_start() for j in joints if j.num_positions())
+    for j in joints:
+        if j.name().startswith("bend"):
+            q[j.position_start() - first] *= BEND_SCALE
+    return q
 
 
 def write_static_html(results: dict, path: Path, fps: float = FPS) -> int:

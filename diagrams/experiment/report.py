@@ -14,7 +14,7 @@ import numpy as np
 
 from heavyarm.diagrams.experiment.metrics import AFTER, AXES, HF_CUTOFF, Metrics, compute_metrics, improvement
 from heavyarm.diagrams.experiment.output import Staging
-from heavyarm.diagrams.experiment.playback import COLOR_NAMES, FPS, color_of, write_static_html
+from heavyarm.diagrams.experiment.playback import BEND_SCALE, COLOR_NAMES, FPS, color_of, write_static_html
 from heavyarm.diagrams.experiment.result import RunResult
 from heavyarm.diagrams.experiment.scenario import Scenario, dump_scenario
 from heavyarm.diagrams.experiment.simulation import simulate
@@ -228,6 +228,22 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
              "ultimate bound (40) as printed (dashed) and with n sigma phi for n axes (dotted); the check starts "
              "after the transient (grey line, 1 s).")
 
+    ended = {n: r for n, r in results.items() if r.plan_end is not None and (r.t >= r.plan_end).any()}
+    if ended:
+        fig, axs = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
+        for name, r in ended.items():
+            after = r.t >= r.plan_end
+            res = r.tool_position()[after] - r["x_r"][after, :3]
+            for i, ax in enumerate(axs):
+                ax.plot(r.t[after] - r.plan_end, 1e3 * res[:, i], color=color_of(name), lw=0.9, label=name)
+        for i, ax in enumerate(axs):
+            ax.set_title(f"{AXES[i].upper()}", fontsize=9)
+            ax.set_xlabel("t after the plan ends [s]")
+        axs[0].set_ylabel("tool - reference [mm]")
+        axs[0].legend(fontsize=7)
+        save(fig, "fig17_residual_vibration.png", "Residual vibration: the true tool point (on a flexible boom the "
+             "bent one) minus the held reference after the plan ends, every controller, per axis.")
+
     if "ipsmc" in results:
         from heavyarm.diagrams.experiment.diagram import diagram_graphviz, render
         png = render(diagram_graphviz(scenario, "ipsmc"), "png")
@@ -321,6 +337,31 @@ def _chattering_claim(metrics: dict) -> tuple[list[str], str]:
     return ([CHATTER_CLAIM, measured, ratio or "-", verdict],
             f"- Chattering: the paper claims {CHATTER_CLAIM}; the actuators' total variation per second is {measured}"
             + (f" ({ratio})" if ratio else "") + f". Verdict: {verdict}.")
+
+
+def _vibration_md(metrics: dict) -> list[str]:
+    """The residual-vibration table (issue 12): after the plan ends, per axis, the true tool point's
+    peak-to-peak, dominant frequency and settling time to 1 cm; during the motion, the share of the
+    tracking error above the boom's first bending frequency."""
+    from heavyarm.diagrams.experiment.metrics import FIRST_BENDING_HZ, SETTLE_BAND
+    rows = []
+    for name, m in metrics.items():
+        if not m.vibration:
+            continue
+        v = m.vibration
+        rows.append([name] + [f"{1e3 * v[a].peak_to_peak:.3g}" for a in AXES]
+                    + [f"{v[a].dominant_hz:.2g}" for a in AXES]
+                    + [("never" if v[a].settling_time == float("inf") else f"{v[a].settling_time:.2f}") for a in AXES]
+                    + [f"{max(v[a].hf_error_share for a in AXES):.3f}"])
+    if not rows:
+        return ["## Residual vibration", "", "The runs end before the plan does: no residual vibration to measure.", ""]
+    head = (["controller"] + [f"p-p {a.upper()} [mm]" for a in AXES] + [f"f {a.upper()} [Hz]" for a in AXES]
+            + [f"settle {a.upper()} [s]" for a in AXES] + [f"error share > {FIRST_BENDING_HZ:g} Hz (max axis)"])
+    return ["## Residual vibration", "",
+            f"After the plan ends: peak-to-peak of the true tool point per axis, its dominant frequency, and the time "
+            f"until it stays within {1e3 * SETTLE_BAND:g} mm of the reference; during the motion, the share of the "
+            f"tracking error's power above the boom's first bending frequency ({FIRST_BENDING_HZ:g} Hz at full extension, "
+            "docs/flexible_boom.md).", "", _md_table(head, rows), ""]
 
 
 def claims_table(metrics: dict, floor: float = ERROR_FLOOR) -> tuple[list[list[str]], list[str]]:
@@ -662,14 +703,17 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                f"{scenario.time_step * 1e3:g} ms step here) and than anything the paper's experiment could resolve; "
                "so the report does not turn them into percentages.", ""]
         md += words + [""]
-        md += _lyapunov_md(results) + _ablation_md(out)
+        md += _lyapunov_md(results) + _vibration_md(metrics) + _ablation_md(out)
         md += ["## Playback", "",
                f"[playback.html](playback.html): every arm replaying its run side by side in Meshcat "
                f"({FPS:g} frames per second, {playback_size / 1e6:.1f} MB, opens offline; Open Controls > "
                "Animations to play, pause and scrub). From the front arm back, 7 m apart: "
                f"{', '.join(f'{n} ({COLOR_NAMES.get(color_of(n), color_of(n))})' for n in results)}; each arm's "
                "orange parts are painted in its controller's colour. Black lines: the planned tool path; coloured: each "
-               "controller's actual path.", ""]
+               "controller's actual path."
+               + (f" The flexible boom's bending is drawn {BEND_SCALE:g} times larger than simulated, so that "
+                  "centimetres of sag show on a 22 m boom." if any("plant_state" in r.signals for r in results.values())
+                  else ""), ""]
         md += ["## Figures", ""] + [f"![{c}](figures/{n})\n\n{c}\n" for n, c in figs]
         md += ["## Files", "", "`metrics.json`, `metrics.csv`, `series_<controller>.npz` (every logged signal, "
                "rows = samples), `scenario.yaml` (exactly what ran), `playback.html`."]
