@@ -26,6 +26,11 @@ R3_TASK_S = (1.0, 1.0, 0.0, 1.0, 0.0, 1.0)
 position control.  Equal to PAPER_TASK_S at the paper's Lambda = 1e-4; with Lambda = 40 and the lift
 starting on its lower stop (the paper's home) it lets z run away (docs/readings.md sections 1.4, 8)."""
 
+# The reading `paper` takes (docs/readings.md): force control along z only, the one task direction of
+# the force joints {1, 2, 6} that the force reference of eq. 25 covers (F_d is a force, with no moment;
+# under force control theta_x and theta_a would get no feedback at all).
+Z_FORCE_S = (1.0, 1.0, 0.0, 1.0, 1.0, 1.0)
+
 MIXING = ("literal", "additive", "task", "task_additive")
 
 

@@ -71,6 +71,10 @@ class ForceSensor(LeafSystem):
             self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(self.raw(c)),
                                          prerequisites_of_calc={self._state.ticket()})
 
+    def at_rest(self) -> np.ndarray:
+        """The reading of the payload hanging still: -m_payload g (world frame) [N]."""
+        return self._at_rest.copy()
+
     def raw(self, context) -> np.ndarray:
         """The unfiltered force in the world frame [N]."""
         F_Jc = self._reaction.Eval(context)[self._joint].translational()

@@ -214,7 +214,7 @@ def test_memory_estimate_refuses_what_does_not_fit():
     with pytest.raises(ScenarioError) as e:
         check_memory(big, 5, "paper.yaml", available=16 * 10**9)
     msg = str(e.value)
-    assert "duration = 3600 s at time_step = 1e-05 s" in msg and f"x {S.LOGGED_SIGNALS} signals x 8 bytes x 5" in msg
+    assert "duration = 3600 s at time_step = 1e-05 s" in msg and f"({S.LOGGED_SIGNALS} signals x 8 bytes x 5 runs" in msg
     assert f"{S.log_estimate(big, 5)[1] / 1e9:.3g} GB" in msg
     check_memory(PAPER, 5, "paper.yaml", available=16 * 10**9)   # the paper fits in a laptop
 

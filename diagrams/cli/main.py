@@ -221,7 +221,12 @@ def _bench(args) -> int:
         raise UsageError(f"--out = {out}: exists and is not a folder")
     if not out.exists() and not out.parent.is_dir():
         raise UsageError(f"--out = {out}: its parent folder does not exist")
-    from heavyarm.diagrams.experiment.bench import benchmark_md, run_benchmark, write_benchmark
+    from heavyarm.diagrams.experiment.bench import (benchmark_md, check_benchmark_folder, run_benchmark,
+                                                    write_benchmark)
+    if out.is_dir():
+        check_benchmark_folder(out)      # before the work: never over a file heavyarm did not write
+    else:
+        out.mkdir()
     result = run_benchmark(repeat=args.repeat, compare_wall=not args.no_compare)
     write_benchmark(result, out)
     print(benchmark_md(result))
@@ -234,8 +239,9 @@ def _ablation(args) -> int:
     from heavyarm.diagrams.experiment.output import check_folder
     from heavyarm.diagrams.experiment.scenario import check_memory, load_scenario
     out = check_folder(args.out, make_parent=True)
-    base = load_scenario("paper_si", overrides={"duration": args.duration} if args.duration else None)
-    check_memory(base, 1, "--duration" if args.duration else "paper_si")
+    base = load_scenario("paper_si", overrides=None if args.duration is None else
+                         [("duration", args.duration, "--duration")])
+    check_memory(base, 1, "--duration" if args.duration is not None else "paper_si")
     progress = Progress()
     rows = run_ablation(duration=args.duration, progress=progress)
     progress.say(f"  {len(STEPS)} steps run; writing the ablation ...")

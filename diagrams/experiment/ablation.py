@@ -21,7 +21,7 @@ STEPS = (
      {}),
     ("+ payload in every model (task-space additive: position feedback on every axis)", "R2",
      {"force.mixing": "task_additive"}),
-    ("+ task-space selection (force control along z, theta_x, theta_a)", "R3",
+    ("+ task-space selection (force control along z)", "R3",
      {"force.mixing": "task"}),
     ("+ the law in the paper's N-mm-s units", "R1",
      {"sliding_mode.units": "mm"}),
@@ -48,7 +48,8 @@ def run_ablation(controllers=CONTROLLERS, duration: float | None = None, progres
     rows, overrides = [], {}
     for label, reading, step in STEPS:
         overrides = {**overrides, **step}
-        scenario = load_scenario("paper_si", overrides={**overrides, **({"duration": duration} if duration else {})})
+        extra = {} if duration is None else {"duration": duration}
+        scenario = load_scenario("paper_si", overrides={**overrides, **extra})
         runs = {c: simulate(scenario, c, progress=progress).metrics.to_dict() for c in controllers}
         rows.append({"label": label, "reading": reading, "overrides": dict(overrides), "runs": runs})
     return rows

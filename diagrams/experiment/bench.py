@@ -119,7 +119,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
         with tempfile.TemporaryDirectory() as tmp:     # the user's command, as a user runs it
             start = time.perf_counter()
             subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "compare", scenario_name, "--out",
-                            str(Path(tmp) / "report")], check=True, capture_output=True)
+                            str(Path(tmp) / "report")], capture_output=True)    # exit 3 (a divergence) is timed too
             result["compare_wall_s"] = time.perf_counter() - start
     return result
 
@@ -151,13 +151,20 @@ TARGETS = (("ipsmc ratio to the anchor (median of pairs)", "ratio_median", 0.5),
            ("ipsmc real-time factor (median)", "rtf_median", 10.0))
 
 
+def check_benchmark_folder(folder: Path) -> list[Path]:
+    """The two files ``write_benchmark`` will write, checked before the benchmark runs: ``folder`` must
+    exist, and each file be new or one heavyarm wrote (``output.check_file``); OutputError otherwise."""
+    from heavyarm.diagrams.experiment.output import check_file
+    return [check_file(Path(folder) / name) for name in ("benchmark.json", "benchmark.md")]
+
+
 def write_benchmark(result: dict, folder: Path) -> None:
-    """Writes benchmark.json and benchmark.md into ``folder``, each through a temporary sibling."""
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, text in (("benchmark.json", json.dumps(result, indent=1)), ("benchmark.md", benchmark_md(result))):
-        tmp = folder / f".{name}.tmp"
-        tmp.write_text(text)
-        os.replace(tmp, folder / name)
+    """Writes benchmark.json and benchmark.md into ``folder`` by the output rules (``output.write_file``:
+    through a temporary sibling, and only over files heavyarm wrote, which carry its generator mark)."""
+    from heavyarm.diagrams.experiment.output import HTML_MARKER, write_file
+    data = {"generator": HTML_MARKER, **result}
+    write_file(Path(folder) / "benchmark.json", json.dumps(data, indent=1))
+    write_file(Path(folder) / "benchmark.md", f"<!-- {HTML_MARKER} -->\n" + benchmark_md(result))
 
 
 def benchmark_md(r: dict) -> str:

@@ -23,7 +23,7 @@ from heavyarm.diagrams.recipe.boom import BoomConfig
 from heavyarm.diagrams.recipe.parts import ActuatorConfig, PlantConfig, SensorConfig
 from heavyarm.diagrams.recipe.plant import ArmBody
 from heavyarm.systems.disturbances import DisturbanceParams
-from heavyarm.systems.force import PAPER_TASK_S
+from heavyarm.systems.force import Z_FORCE_S
 from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
 from heavyarm.systems.reaching_laws import ReachingLawParams
 
@@ -69,7 +69,7 @@ class ForceLoop:
     """The force loop of eq. 25 and the selection of eq. 26."""
     K_fp: float = 0.5               # force feedback gain of eq. 25, dimensionless
     selection: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0])  # joint S (1 = position)
-    task_selection: list[float] = field(default_factory=lambda: list(PAPER_TASK_S))  # task S on [x y z th_x th_a sigma]
+    task_selection: list[float] = field(default_factory=lambda: list(Z_FORCE_S))  # task S on [x y z th_x th_a sigma]
     mixing: str = "task"            # eq. 26: "task" or "task_additive" (task_selection; ERRATA R3), or the joint
                                     # readings "additive" and "literal" (selection; docs/errata.md P4)
     sensor_filter: float = 0.0      # s, first-order filter of F_e (0: none)
@@ -456,6 +456,9 @@ def validate(s: Scenario, where="<scenario>") -> None:
             block.check(key)
         except ValueError as exc:       # the block's own message: "<key> = <value>: <why>"
             raise ScenarioError(f"{label(str(exc).split(' = ')[0])}: {exc}") from None
+    if s.plant.boom.model != "rigid" and s.plant.scales() is not None:
+        bad("plant.link_mass_scale", s.plant.link_mass_scale, "link mass scales are for the rigid arm only "
+            "(the flexible boom's links are its own; plant.boom.model = flexible)")
     for key in ("selection", "task_selection"):
         sel = getattr(s.force, key)
         if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
@@ -563,14 +566,18 @@ def dump_scenario(s: Scenario) -> str:
 # --------------------------------------------------------------------------------------------------------
 # What a run will log, before it starts
 
-LOGGED_SIGNALS = 96     # scalar signals logged per run, an upper bound (tests hold it above the recipe's)
+LOGGED_SIGNALS = 128    # scalar signals logged per run, an upper bound (tests hold it above the recipe's;
+                        # a flexible boom with noisy sensors logs 100)
+PLAN_BYTES_PER_SAMPLE = 12_000   # the sampled plan's PiecewisePolynomial (39 rows, one cubic piece per
+                                 # sample: measured 11.8 kB per sample) and the sensor-noise replay
 BYTES_PER_SAMPLE = 8
 
 
 def log_estimate(s: Scenario, runs: int = 1) -> tuple[int, int]:
-    """(samples per run, bytes of every run's logs): samples x signals x 8 bytes x runs."""
+    """(samples per run, bytes a run set needs): the logs of every run (samples x signals x 8 bytes x
+    runs) and the one run in memory at a time's sampled plan (samples x PLAN_BYTES_PER_SAMPLE)."""
     samples = int(s.duration / s.time_step) + 2
-    return samples, samples * LOGGED_SIGNALS * BYTES_PER_SAMPLE * runs
+    return samples, samples * (LOGGED_SIGNALS * BYTES_PER_SAMPLE * runs + PLAN_BYTES_PER_SAMPLE)
 
 
 def available_memory() -> int | None:
@@ -595,5 +602,6 @@ def check_memory(s: Scenario, runs: int, where: str, available: int | None = Non
     if avail is not None and need > avail / 2:
         raise ScenarioError(
             f"{where}: duration = {s.duration:g} s at time_step = {s.time_step:g} s: the logs would take about "
-            f"{need / 1e9:.3g} GB ({samples:.3g} samples x {LOGGED_SIGNALS} signals x {BYTES_PER_SAMPLE} bytes x "
-            f"{runs} run{'s' if runs != 1 else ''}), more than half of the {avail / 1e9:.3g} GB available")
+            f"{need / 1e9:.3g} GB ({samples:.3g} samples x ({LOGGED_SIGNALS} signals x {BYTES_PER_SAMPLE} bytes x "
+            f"{runs} run{'s' if runs != 1 else ''} + {PLAN_BYTES_PER_SAMPLE} bytes of plan)), more than half of the "
+            f"{avail / 1e9:.3g} GB available")

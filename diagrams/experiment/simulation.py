@@ -15,9 +15,13 @@ from heavyarm.diagrams.recipe.parts import model_plant, set_initial_state
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.stability import lyapunov_check
 from heavyarm.systems.trajectory import check_plan, joint_limits
-from heavyarm.systems.kinematics import Q_LOWER, Q_UPPER
+from heavyarm.systems.kinematics import JOINT_NAMES, Q_LOWER, Q_UPPER
 
 LIMIT_SLACK = 1e-3          # m or rad beyond Table 1's range that counts as leaving it
+ON_STOP = 1e-4              # m or rad: a joint this close to a limit rests on its stop ...
+OFF_PLAN = 1e-3             # ... unless the plan is within this of the same limit there
+STOP_TIME = 0.2             # s on a stop the plan does not go to that counts as a divergence: the
+                            # stop, not the controller, is then carrying the arm
 SATURATION_CHECK = 0.5      # s between checks of the saturation share
 PROGRESS_EVERY = 0.1        # s of simulated time between progress calls
 
@@ -33,7 +37,8 @@ class _Monitor:
         self.limits, self.controller, self.T, self.progress = station.limits, controller, T, progress
         self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
         self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
-        self.root = None
+        self.plan_q, self.dt = station.plan_rows[:6], dt
+        self.on_stop_steps, self.stop_limit = np.zeros(6), int(round(STOP_TIME / dt))
 
     def __call__(self, root_context):
         t = root_context.get_time()
@@ -44,6 +49,14 @@ class _Monitor:
         bad = np.flatnonzero((q < self.lo) | (q > self.hi))
         if bad.size:
             return self._stop(t, f"joint {bad[0] + 1} left its range")
+        q_r = self.plan_q[:, min(int(round(t / self.dt)), self.plan_q.shape[1] - 1)]
+        low = (q < Q_LOWER + ON_STOP) & (q_r > Q_LOWER + OFF_PLAN)
+        high = (q > Q_UPPER - ON_STOP) & (q_r < Q_UPPER - OFF_PLAN)
+        self.on_stop_steps = np.where(low | high, self.on_stop_steps + 1, 0)
+        if (self.on_stop_steps > self.stop_limit).any():
+            i = int(np.argmax(self.on_stop_steps))
+            return self._stop(t, f"{JOINT_NAMES[i]} rests on its {'lower' if low[i] else 'upper'} stop, where the "
+                              f"plan does not go, for {STOP_TIME:g} s")
         if t >= self.next_sat:
             self.next_sat += SATURATION_CHECK
             if t >= 1.0:
@@ -144,9 +157,14 @@ def _belief_model(scenario):
 
 
 def plan_check(scenario) -> dict:
-    """The scenario's plan against the joint velocity and effort limits (ERRATA R6), on the
-    controllers' model: {"feasible": bool, "messages": [...], "velocity_ratio": [...], "effort_ratio": [...]}."""
-    model = _belief_model(scenario)
+    """The scenario's plan against the joint velocity and effort limits (ERRATA R6), with the effort the
+    simulated machine needs (``plant``: its payload and link masses, rigid):
+    {"feasible": bool, "messages": [...], "velocity_ratio": [...], "effort_ratio": [...]}."""
+    from pydrake.common.yaml import yaml_dump_typed
+    from heavyarm.diagrams.recipe.plant import ArmBody
+    p = scenario.plant
+    model = _model(yaml_dump_typed(ArmBody(p.payload_weight, p.link_mass_scale, list(p.link_mass_scales),
+                                           p.f_v, p.f_s, p.v_s)))
     vel, eff = joint_limits(model.plant)
     T = scenario.trajectory.plan_duration if scenario.trajectory.kind == "quintic" else scenario.duration
     c = check_plan(plan_of(scenario), T, model, vel, eff)

@@ -66,7 +66,8 @@ class BoomConfig:
 
     BOUNDS = {     # (low, high, low included, high included, unit), for the scenario
         "damping_ratio": (0.0, 1.0, True, True, ""),
-        "youngs_modulus": (1e9, 1e13, True, True, "Pa"),
+        "youngs_modulus": (1e11, 1e12, True, True, "Pa"),   # steels to carbon fibre; a softer boom sags past
+                                                            # where its static equilibrium is solved
         "sizing_extension": (0.0, 1.0, True, True, ""),
     }
     CHOICES = {"model": MODELS}
@@ -75,7 +76,7 @@ class BoomConfig:
         """Raises ValueError("<key> = <value>: <why>") on the first bad field."""
         if self.model not in MODELS:
             raise ValueError(f"{where}.model = {self.model!r}: must be one of {', '.join(MODELS)}")
-        for key, lo, hi in (("damping_ratio", 0.0, 1.0), ("youngs_modulus", 1e9, 1e13),
+        for key, lo, hi in (("damping_ratio", 0.0, 1.0), ("youngs_modulus", 1e11, 1e12),
                             ("sizing_extension", 0.0, 1.0)):
             value = getattr(self, key)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and lo <= value <= hi):

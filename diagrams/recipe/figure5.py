@@ -146,10 +146,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         signals["plant_state"] = plant.get_state_output_port()
     F_e = None
     if measure_force or controller != "computed_torque":
-        F_e = parts.add_force_sensor(builder, plant, state, s.force.sensor_filter, dt)
-        F_e = signals["F_e"] = parts.add_measurement(builder, F_e, [sensors.force_noise] * 3, sensors.delay_steps,
-                                                     dt, s.duration, [s.seed, 2], "force_measurement",
-                                                     [0.0, 0.0, s.plant.payload_weight], delays)
+        F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, arm.state, s.force.sensor_filter, dt,
+                                                      sensors.force_noise, sensors.delay_steps, s.duration,
+                                                      [s.seed, 2], delays)
 
     if controller == "computed_torque":
         tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)

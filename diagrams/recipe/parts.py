@@ -158,13 +158,28 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
     return SimpleNamespace(rows=rows, **ports)
 
 
-def add_force_sensor(builder, plant, state, tau_filter: float, dt: float):
-    """F_e (3, N, world frame): the payload weld's reaction (``systems.sensors.ForceSensor``), rotated
-    into the world with the measured joint state ``state``."""
-    sensor = _named(builder, ForceSensor(plant, tau_filter=tau_filter, period=dt), "force_sensor")
+def add_force_sensor(builder, plant, state, tau_filter: float, dt: float, noise: float = 0.0, delay_steps: int = 0,
+                     duration: float = 0.0, seed=0, initial_states: list | None = None):
+    """F_e (3, N, world frame) as a wrist force sensor gives it: the payload weld's reaction
+    (``systems.sensors.ForceSensor``, rotated into the world with the joint state ``state``), its
+    white noise (``noise`` [N]), the sensor's first-order filter (time constant ``tau_filter`` [s], a C++
+    discrete LinearSystem, so the noise is filtered as on the machine) and a delay of ``delay_steps``.
+    The filter and the delay start at the load at rest (appended to ``initial_states``)."""
+    sensor = _named(builder, ForceSensor(plant, period=dt), "force_sensor")
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(state, sensor.GetInputPort("state"))
-    return sensor.get_output_port()
+    at_rest = sensor.at_rest()
+    F_e = add_measurement(builder, sensor.get_output_port(), [noise] * 3, 0, dt, duration, seed, "force_measurement")
+    if tau_filter > 0:
+        a = 1.0 - np.exp(-dt / tau_filter)
+        filt = _named(builder, LinearSystem((1 - a) * np.eye(3), a * np.eye(3), np.eye(3), np.zeros((3, 3)), dt),
+                      "force_filter")
+        builder.Connect(F_e, filt.get_input_port())
+        F_e = filt.get_output_port()
+        if initial_states is not None:
+            initial_states.append((filt, at_rest))
+    return add_measurement(builder, F_e, [0.0] * 3, delay_steps, dt, duration, seed, "force_measurement",
+                           at_rest, initial_states)
 
 
 def add_impedance(builder, config, dt: float, plan, F_e):

@@ -4,10 +4,11 @@ description: >-
   Section 4, read in one unit system: every parameter the paper gives (the sliding surface and
   reaching law, the impedance) in its own N-mm-s units, converted at one boundary (R1); every
   controller's model is the whole nominal arm with its 4000 N payload (R2); the selection of eq. 26
-  in task space, the paper's force joints 1, 2, 6 read as force control along z, theta_x and the tool
-  yaw (R3); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter (R4); eq. 12
+  in task space, the paper's force joints 1, 2, 6 read as force control along z, the one direction
+  their force reference covers (R3); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter (R4); eq. 12
   on the plan and K_fp = 0.5 (R5); the quintic plan q_init -> q_end over 8.25 s, the shortest inside
-  the joints' velocity limits (R6), then hold; Lambda = 1e-4 as printed (E5).
+  the joints' velocity limits (R6), then hold, with the lift 0.3 m above its lower stop (P3);
+  Lambda = 1e-4 as printed (E5).
 duration: 10.0
 time_step: 0.001
 seed: 0
@@ -16,9 +17,11 @@ plant: {payload_weight: 4000.0, f_v: 0.1, f_s: 0.5, boom: {model: rigid}}
 controller_model: {payload_weight: 4000.0, f_v: 0.1, f_s: 0.5}
 trajectory:
   kind: quintic
-  # q6 = -pi/2 (E1: the printed -pi is outside Table 1's range)
-  q_init: [0.0, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
-  q_end: [0.0, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
+  # q6 = -pi/2 (E1: the printed -pi is outside Table 1's range).  The lift starts and stays 0.3 m
+  # above its lower stop (P3): at the paper's q1 = 0 the stop carries whatever lift force a controller
+  # lacks, and none of what it has too much, so it hides errors unequally.
+  q_init: [0.3, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
+  q_end: [0.3, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
   plan_duration: 8.25   # R6: 8 s asks 1.542 m/s of q4 (limit 1.5 m/s); 8.225 s is the shortest feasible
 disturbance:
   enabled: true
@@ -39,8 +42,11 @@ sliding_mode:
   units: mm              # R1: s in mm/s into the law, the reaching force in N (N mm -> N m on rotations)
   laws: {eps: 35.0, alpha1: 0.25, alpha2: 0.5, mu: 0.01, phi: 0.1, k1: 5.0, beta1: 3.0, k2: 5.0, beta2: 2.0,
          power_alpha: 0.5}
-# R3: S on the task coordinates [x, y, z, theta_x, theta_a, sigma] (1 = position); R5: K_fp = 0.5 is
-# not in the paper (the loop is stable for K_fp < 3.5, docs/readings.md); sensor filter 1/(2 pi 50 Hz).
-force: {K_fp: 0.5, mixing: task, task_selection: [1.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+# R3: S on the task coordinates [x, y, z, theta_x, theta_a, sigma] (1 = position): force control along
+# z, the one task direction of the force joints 1, 2, 6 that the force reference F_d of eq. 25 covers
+# (it is a force, with no moment: under force control theta_x and theta_a would have no feedback at
+# all); R5: K_fp = 0.5 is not in the paper (stable for K_fp < 3.5, docs/readings.md); sensor filter
+# 1/(2 pi 50 Hz).
+force: {K_fp: 0.5, mixing: task, task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0],
         selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0], sensor_filter: 0.00318}
 baselines: {omega_n: 10.0}
