@@ -1,9 +1,13 @@
 name: paper
-description: 'Section 4: quintic joint plan from q_init to q_end over 8 s (E4), then
-  hold; 4000 N payload; f_dis on every joint, its 3-vector on joints 1-3 (E6); f_v
-  = 0.1, f_s = 0.5; the paper''s impedance and IPSMC parameters, Lambda = 1e-4 (E5),
-  eq. 24 as printed (reaching term in newtons); the impedance parameters in the paper''s
-  N-mm-s units.'
+description: 'Section 4, read in one unit system: every parameter the paper gives
+  (the sliding surface and reaching law, the impedance) in its own N-mm-s units, converted
+  at one boundary (R1); every controller''s model is the whole nominal arm with its
+  4000 N payload (R2); the selection of eq. 26 in task space, the paper''s force joints
+  1, 2, 6 read as force control along z, the one direction their force reference covers
+  (R3); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter
+  (R4); eq. 12 on the plan and K_fp = 0.5 (R5); the quintic plan q_init -> q_end over
+  8.25 s, the shortest inside the joints'' velocity limits (R6), then hold, with the
+  lift 0.3 m above its lower stop (P3); Lambda = 1e-4 as printed (E5).'
 duration: 10.0
 time_step: 0.001
 seed: 0
@@ -19,6 +23,16 @@ plant:
     damping_ratio: 0.02
     youngs_modulus: 210000000000.0
     sizing_extension: 1.0
+  actuators:
+    time_constant: 0.0
+    rate_limit: 0.0
+  sensors:
+    position_noise_m: 0.0
+    position_noise_rad: 0.0
+    velocity_noise_m: 0.0
+    velocity_noise_rad: 0.0
+    force_noise: 0.0
+    delay_steps: 0
 controller_model:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -28,9 +42,9 @@ controller_model:
   v_s: 0.001
 trajectory:
   kind: quintic
-  q_init: [0.0, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
-  q_end: [0.0, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
-  plan_duration: 8.0
+  q_init: [0.3, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
+  q_end: [0.3, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
+  plan_duration: 8.25
 disturbance:
   enabled: true
   sign_gain: 10.0
@@ -40,6 +54,8 @@ disturbance:
   periodic_where: joints123
   noise_std: 0.0
   scale: 1.0
+  sign_form: tanh
+  sign_velocity: 0.001
 impedance:
   M_d: 1000.0
   B_d: 100000.0
@@ -47,6 +63,7 @@ impedance:
 sliding_mode:
   Lambda: 0.0001
   reaching_scale: force
+  units: mm
   laws:
     eps: 35.0
     alpha1: 0.25
@@ -63,7 +80,8 @@ sliding_mode:
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
-  mixing: additive
-  sensor_filter: 0.0
+  task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
+  mixing: task
+  sensor_filter: 0.00318
 baselines:
   omega_n: 10.0

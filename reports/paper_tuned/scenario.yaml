@@ -1,7 +1,8 @@
 name: paper_tuned
 description: 'The documented preset beside `paper`: identical except Lambda = 40 (ERRATA
   E5: "A = 40" read as a mis-typeset Lambda), because Lambda = 1e-4 leaves the position
-  error uncorrected (time constant 1e4 s).  Same value for every controller.'
+  error uncorrected (time constant 1e4 s).  Lambda is a parameter of the three sliding-mode
+  laws; the baselines keep omega_n.'
 duration: 10.0
 time_step: 0.001
 seed: 0
@@ -17,6 +18,16 @@ plant:
     damping_ratio: 0.02
     youngs_modulus: 210000000000.0
     sizing_extension: 1.0
+  actuators:
+    time_constant: 0.0
+    rate_limit: 0.0
+  sensors:
+    position_noise_m: 0.0
+    position_noise_rad: 0.0
+    velocity_noise_m: 0.0
+    velocity_noise_rad: 0.0
+    force_noise: 0.0
+    delay_steps: 0
 controller_model:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -26,9 +37,9 @@ controller_model:
   v_s: 0.001
 trajectory:
   kind: quintic
-  q_init: [0.0, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
-  q_end: [0.0, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
-  plan_duration: 8.0
+  q_init: [0.3, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
+  q_end: [0.3, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
+  plan_duration: 8.25
 disturbance:
   enabled: true
   sign_gain: 10.0
@@ -38,6 +49,8 @@ disturbance:
   periodic_where: joints123
   noise_std: 0.0
   scale: 1.0
+  sign_form: tanh
+  sign_velocity: 0.001
 impedance:
   M_d: 1000.0
   B_d: 100000.0
@@ -45,6 +58,7 @@ impedance:
 sliding_mode:
   Lambda: 40.0
   reaching_scale: force
+  units: mm
   laws:
     eps: 35.0
     alpha1: 0.25
@@ -61,7 +75,8 @@ sliding_mode:
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
-  mixing: additive
-  sensor_filter: 0.0
+  task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
+  mixing: task
+  sensor_filter: 0.00318
 baselines:
   omega_n: 10.0

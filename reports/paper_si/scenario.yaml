@@ -1,0 +1,83 @@
+name: paper_si
+description: 'The first reading of section 4: the sliding-mode law in SI (eps = 35
+  N on s in m/s), the payload left out of the position loop''s model and carried by
+  the force loop on joints 1, 2 and 6 (joint "additive" mixing, docs/errata.md P4),
+  the literal sign(qdot) of f_dis, an unfiltered force sensor and the 8 s quintic
+  (which asks 1.542 m/s of q4).  The impedance stays in N-mm-s.'
+duration: 10.0
+time_step: 0.001
+seed: 0
+plant:
+  payload_weight: 4000.0
+  link_mass_scale: 1.0
+  link_mass_scales: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  f_v: 0.1
+  f_s: 0.5
+  v_s: 0.001
+  boom:
+    model: rigid
+    damping_ratio: 0.02
+    youngs_modulus: 210000000000.0
+    sizing_extension: 1.0
+  actuators:
+    time_constant: 0.0
+    rate_limit: 0.0
+  sensors:
+    position_noise_m: 0.0
+    position_noise_rad: 0.0
+    velocity_noise_m: 0.0
+    velocity_noise_rad: 0.0
+    force_noise: 0.0
+    delay_steps: 0
+controller_model:
+  payload_weight: 4000.0
+  link_mass_scale: 1.0
+  link_mass_scales: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+  f_v: 0.1
+  f_s: 0.5
+  v_s: 0.001
+trajectory:
+  kind: quintic
+  q_init: [0.3, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
+  q_end: [0.3, 3.141592653589793, -1.5707963267948966, 7.0, 14.1, -1.5707963267948966]
+  plan_duration: 8.0
+disturbance:
+  enabled: true
+  sign_gain: 10.0
+  viscous_gain: 8.0
+  periodic_amplitude: 20.0
+  periodic_frequency: 3.141592653589793
+  periodic_where: joints123
+  noise_std: 0.0
+  scale: 1.0
+  sign_form: sign
+  sign_velocity: 0.001
+impedance:
+  M_d: 1000.0
+  B_d: 100000.0
+  K_d: 400000.0
+sliding_mode:
+  Lambda: 0.0001
+  reaching_scale: force
+  units: si
+  laws:
+    eps: 35.0
+    alpha1: 0.25
+    alpha2: 0.5
+    mu: 0.01
+    phi: 0.1
+    k1: 5.0
+    beta1: 3.0
+    k2: 5.0
+    beta2: 2.0
+    power_alpha: 0.5
+    literal_k2: false
+    nfal_variant: printed
+force:
+  K_fp: 0.5
+  selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
+  task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
+  mixing: additive
+  sensor_filter: 0.0
+baselines:
+  omega_n: 10.0
