@@ -275,3 +275,62 @@ def test_the_diagram_command_draws_the_named_blocks_and_keeps_foreign_files(tmp_
         assert (tmp_path / "ok.svg").read_text().lstrip().startswith("<?xml")
     p = subprocess.run(cmd + ["--out", str(tmp_path / "ok")], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr          # our own files are replaced
+
+
+# The blocks of the machine, each held to what it must do (an independent review's mutants).
+
+def test_friction_compensation_cancels_the_friction_the_controllers_believe_in():
+    """With the controllers believing exactly the plant's (large) friction, the compensation cancels
+    it: computed torque tracks as on a frictionless arm it believes frictionless."""
+    from heavyarm.diagrams import simulate
+    base = dataclasses.replace(PAPER, duration=2.0, disturbance=dataclasses.replace(PAPER.disturbance, enabled=False))
+    def run(f_v, f_s):
+        s = dataclasses.replace(base, plant=dataclasses.replace(base.plant, f_v=f_v, f_s=f_s),
+                                controller_model=dataclasses.replace(base.controller_model, f_v=f_v, f_s=f_s))
+        return simulate(s, "computed_torque")
+    a, b = run(0.0, 0.0), run(500.0, 500.0)
+    for ax in "xyz":
+        assert np.allclose(b.tracking_error(ax), a.tracking_error(ax), rtol=1e-6, atol=1e-9), ax
+    c = simulate(dataclasses.replace(base, plant=dataclasses.replace(base.plant, f_v=500.0, f_s=500.0)),
+                 "computed_torque")          # unknown to the controller: it shows
+    assert np.abs(c.tracking_error("y")).max() > 10 * np.abs(a.tracking_error("y")).max()
+
+
+def test_hydraulic_actuators_hold_the_arm_at_rest_from_the_start():
+    """The actuators start at the force that holds the arm (not at zero, not at its opposite): held
+    still at its plan with no disturbance, the arm does not move."""
+    from heavyarm.diagrams import simulate
+    s = load_scenario("paper_hydraulic", overrides={
+        "duration": 0.1, "disturbance.enabled": False, "trajectory.q_end": list(PAPER.trajectory.q_init)})
+    r = simulate(s, "computed_torque")
+    assert np.abs(r["state"][:, :6] - np.asarray(PAPER.trajectory.q_init)).max() < 1e-6
+
+
+def test_the_actuators_rate_limit_is_a_share_of_each_effort_limit_per_second():
+    b = DiagramBuilder()
+    limits = np.array([150e3, 900e3, 120e3, 30e3, 20e3, 5e3])
+    tau = parts.add_actuators(b, parts.ActuatorConfig(time_constant=1e-6, rate_limit=5.0), limits, 1e-3,
+                              _const(b, limits), np.zeros(6))
+    log = LogVectorOutput(tau, b, 1e-3)
+    sim = Simulator(b.Build())
+    sim.AdvanceTo(0.01)
+    y = log.FindLog(sim.get_context()).data().T
+    assert np.allclose(np.diff(y, axis=0)[:5], 5.0 * limits * 1e-3, rtol=1e-12)
+
+
+def test_the_force_reference_is_what_the_controllers_believe_the_payload_weighs():
+    from heavyarm.diagrams import simulate
+    s = load_scenario("paper_uncertain", overrides={"duration": 0.05})
+    r = simulate(s, "ipsmc")
+    assert r["F_d"][0, 2] == pytest.approx(s.controller_model.payload_weight, rel=1e-9)
+    assert r["F_d"][0, 2] != pytest.approx(s.plant.payload_weight, rel=1e-3)
+
+
+def test_a_filtered_delayed_force_sensor_starts_at_the_load_at_rest():
+    """F_e's filter and delay start at the weight of the plant's payload (+z: the tool holds it up),
+    so a controller sees no force step when the run starts."""
+    from heavyarm.diagrams import simulate
+    s = load_scenario("paper", overrides={"duration": 0.02, "plant.sensors.delay_steps": 3,
+                                          "plant.payload_weight": 6000.0})
+    r = simulate(s, "ipsmc")
+    assert np.allclose(r["F_e"][:4], [0.0, 0.0, 6000.0], atol=1e-6)
