@@ -1,4 +1,4 @@
-"""The ``heavyarm`` command line: model, run, compare, play, bench.
+"""The ``heavyarm`` command line: model, run, compare, play, bench, sweep, tune.
 
 Every input is checked before any simulation starts (scenario, flags, output path, memory the logs
 need); a bad one is one line ``heavyarm: error: <where>: <key> = <value>: <why>`` and exit 2.
@@ -253,6 +253,58 @@ def _diagram(args) -> int:
     return EXIT_OK
 
 
+# ---------------------------------------------------------------------------------------------------------
+# Studies at scale (issue 14): sweep and tune on Dask
+
+WORKERS_RANGE = (1, 1024)           # worker processes of a local cluster
+
+
+def _cluster_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("spec", help="the spec file (YAML; docs/sweeps.md)")
+    p.add_argument("--out", help="output folder: new, or an earlier heavyarm report of the same study "
+                   "(resumes it; default reports/<spec name>)")
+    p.add_argument("--workers", type=int, help="local worker processes, one thread each (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask cluster, e.g. tcp://HOST:8786")
+
+
+def _check_cluster_args(args) -> None:
+    import re
+    if args.workers is not None:
+        _bounded("--workers", args.workers, *WORKERS_RANGE)
+        if args.scheduler:
+            raise UsageError(f"--workers = {args.workers}: not with --scheduler (the cluster has its own workers)")
+    if args.scheduler is not None and not re.fullmatch(r"(tcp|tls)://[A-Za-z0-9.\-\[\]:]+:\d{1,5}", args.scheduler):
+        raise UsageError(f"--scheduler = {args.scheduler!r}: must be tcp://HOST:PORT or tls://HOST:PORT")
+
+
+def _sweep(args) -> int:
+    from heavyarm.diagrams.experiment.sweep import (SPEC_COPY, SweepProgress, load_spec, plan_runs,
+                                                    prepare_folder, run_sweep, write_spec_copy)
+    from heavyarm.diagrams.experiment.output import check_folder
+    from heavyarm.diagrams.experiment.sweep_report import ranking, rms_norm, write_sweep_report
+    _check_cluster_args(args)
+    spec = load_spec(args.spec)
+    runs = plan_runs(spec)
+    check_folder(args.out or Path("reports") / spec.name, make_parent=args.out is None)
+    out = prepare_folder(args.out or Path("reports") / spec.name)
+    write_spec_copy(Path(args.spec), out / SPEC_COPY)
+    print(f"sweep {spec.name}: {len(runs)} runs ({len(spec.controllers)} controllers) into {out}", file=sys.stderr)
+    from heavyarm.diagrams.experiment.sweep import read_rows, RESULTS
+    finished = {r["id"] for r in read_rows(out / RESULTS)}
+    progress = SweepProgress(len(runs), sum(r.id in finished for r in runs))
+    done = run_sweep(runs, out, args.workers, args.scheduler, progress=progress)
+    print(f"  {done.ran} runs done, {done.skipped} found finished; {done.wall_time:.1f} s "
+          f"({done.cluster_start:.1f} s to start the cluster, {done.workers} workers)", file=sys.stderr)
+    report = write_sweep_report(spec, done.rows, out)
+    rows = [dict(r, rms_norm=rms_norm(r)) for r in done.rows]
+    print(f"{'rank':>4}  {'controller':<16}{'runs':>6}{'failed':>9}{'median |e| m':>14}{'p90 |e| m':>12}")
+    for t in ranking(rows, spec.controllers):
+        print(f"{t['rank']:>4}  {t['controller']:<16}{t['runs']:>6}{100 * t['failure_rate']:>8.1f}%"
+              f"{t['median']:>14.4g}{t['p90']:>12.4g}")
+    print(f"wrote {out}/{RESULTS} and {report}/report.md")
+    return EXIT_DIVERGED if any(not r["success"] for r in done.rows) else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``heavyarm`` argument parser (its --help lists the exit codes)."""
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
@@ -300,6 +352,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="reports")
     b.add_argument("--no-compare", action="store_true", help="skip timing a whole `compare paper`")
     b.set_defaults(func=_bench)
+    sw = sub.add_parser("sweep", help="a robustness sweep on Dask: runs, a Parquet table, a report (resumable)",
+                        epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _cluster_args(sw)
+    sw.set_defaults(func=_sweep)
     return p
 
 

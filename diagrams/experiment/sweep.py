@@ -526,3 +526,8 @@ def run_sweep(runs: list[Run], out: Path, workers: int | None = None, scheduler:
         planned = {r.id for r in runs}
         write_table(path, ordered + [r for r in existing if r["id"] not in planned])
     return SweepOutcome(ordered, len(todo), skipped, time.perf_counter() - t0, t_cluster, n_workers)
+
+
+def write_spec_copy(spec_path: Path, dest: Path) -> None:
+    """Keeps the spec as run beside its results (atomically)."""
+    _replace(dest, Path(spec_path).read_bytes())

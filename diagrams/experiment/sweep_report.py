@@ -1,0 +1,185 @@
+"""The report of a sweep (issue 14 item 3): per controller the distribution of the headline metrics,
+per-factor sensitivity, a robustness ranking, the failure rate, and the worst runs, each with the
+scenario file that reproduces it with ``heavyarm run``."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from heavyarm.diagrams.experiment.output import report_folder
+
+# The headline metrics: (column, label, unit).  ``rms_norm`` is derived: the RMS of the Cartesian
+# tracking error's norm, sqrt(rms_x^2 + rms_y^2 + rms_z^2).
+HEADLINE = (("rms_norm", "RMS tracking error |e|", "m"),
+            ("m.tracking.x.max", "max |e_x|", "m"),
+            ("m.tracking.y.max", "max |e_y|", "m"),
+            ("m.tracking.z.max", "max |e_z|", "m"),
+            ("m.chattering_index", "chattering index (HF share)", ""),
+            ("m.saturation_share", "saturated share of samples", ""))
+WORST = 3                       # worst runs listed per controller
+
+
+def rms_norm(row: dict) -> float:
+    """sqrt(rms_x^2 + rms_y^2 + rms_z^2) [m] of a table row (nan when the run raised)."""
+    v = [row.get(f"m.tracking.{a}.rms") for a in "xyz"]
+    return float(math.sqrt(sum(x * x for x in v))) if all(isinstance(x, float) for x in v) else float("nan")
+
+
+def nested(overrides: dict) -> dict:
+    """Dotted keys as nested mappings (``plant.f_v: 1`` -> ``{plant: {f_v: 1}}``)."""
+    out: dict = {}
+    for key, value in overrides.items():
+        node = out
+        parts = key.split(".")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    return out
+
+
+def reproduce_yaml(base: str, row: dict, duration: float | None) -> str:
+    """The scenario file of one run: ``base:`` plus its overrides, seed and duration."""
+    import yaml
+    body = {"base": base}
+    over = json.loads(row["overrides"])
+    if duration is not None:
+        over["duration"] = duration
+    over["seed"] = int(row["seed"])
+    body.update(nested(over))
+    head = (f"# sweep run {row['id']} ({row['controller']}): {row['message']}\n"
+            f"# heavyarm run <this file> --controller {row['controller']}\n")
+    return head + yaml.safe_dump(body, sort_keys=False)
+
+
+def ranking(rows: list[dict], controllers) -> list[dict]:
+    """Per controller: runs, failure rate, median, 90th percentile and worst RMS error of the finished
+    runs; ranked by failure rate, then 90th percentile (robust = rarely fails and is rarely bad)."""
+    table = []
+    for c in controllers:
+        mine = [r for r in rows if r["controller"] == c]
+        ok = np.array([r["rms_norm"] for r in mine if r["success"]])
+        fail = sum(not r["success"] for r in mine) / len(mine) if mine else float("nan")
+        stat = (lambda f: float(f(ok)) if ok.size else float("nan"))
+        table.append({"controller": c, "runs": len(mine), "failure_rate": fail,
+                      "median": stat(np.median), "p90": stat(lambda a: np.percentile(a, 90)), "worst": stat(np.max),
+                      "chattering": float(np.median([r.get("m.chattering_index") or 0.0 for r in mine if r["success"]]))
+                      if ok.size else float("nan")})
+    table.sort(key=lambda t: (t["failure_rate"], t["p90"] if math.isfinite(t["p90"]) else math.inf))
+    for i, t in enumerate(table, 1):
+        t["rank"] = i
+    return table
+
+
+def _g(x, unit="") -> str:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "n/a"
+    return f"{x:.4g}{(' ' + unit) if unit else ''}"
+
+
+def write_sweep_report(spec, rows: list[dict], out: Path) -> Path:
+    """Writes ``out/report/`` (report.md, figures/, worst/) atomically; returns the report folder."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = [dict(r, rms_norm=rms_norm(r)) for r in rows]
+    controllers = [c for c in spec.controllers if any(r["controller"] == c for r in rows)]
+    factors = [f.key for f in spec.factors]
+    with report_folder(Path(out) / "report") as tmp:
+        (tmp / "figures").mkdir()
+        (tmp / "worst").mkdir()
+        figs = []
+        # Distributions of the headline metrics, per controller (finished runs).
+        fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
+        for ax, (col, label, unit) in zip(axes.flat, HEADLINE):
+            data = [[r[col] for r in rows if r["controller"] == c and r["success"] and isinstance(r.get(col), float)]
+                    for c in controllers]
+            if any(data):
+                ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
+                ax.set_xticks(range(1, len(controllers) + 1), controllers)
+            ax.set_title(label + (f" [{unit}]" if unit else ""), fontsize=10)
+            ax.tick_params(axis="x", rotation=30, labelsize=8)
+            if col == "rms_norm" or col.endswith(".max"):
+                vals = [v for d in data for v in d if v > 0]
+                if vals and max(vals) / min(vals) > 100:
+                    ax.set_yscale("log")
+        fig.suptitle(f"{spec.name}: distribution over {len(rows)} runs (finished runs only)")
+        fig.tight_layout()
+        fig.savefig(tmp / "figures" / "distributions.png", dpi=90)
+        plt.close(fig)
+        figs.append(("distributions.png", "Headline metrics per controller (box: quartiles, whiskers 1.5 IQR)"))
+        # Sensitivity: the RMS error against each factor, per controller; failures drawn at the top.
+        for key in factors:
+            fig, ax = plt.subplots(figsize=(7, 4.2))
+            finite = [r["rms_norm"] for r in rows if r["success"] and math.isfinite(r["rms_norm"])]
+            top = max(finite) * 1.5 if finite else 1.0
+            for c in controllers:
+                mine = [r for r in rows if r["controller"] == c and isinstance(r.get(f"set.{key}"), (int, float))]
+                ok = [r for r in mine if r["success"]]
+                bad = [r for r in mine if not r["success"]]
+                line = ax.plot([r[f"set.{key}"] for r in ok], [r["rms_norm"] for r in ok], "o", ms=4, alpha=0.7,
+                               label=c)[0]
+                if bad:
+                    ax.plot([r[f"set.{key}"] for r in bad], [top] * len(bad), "x", color=line.get_color(), ms=7)
+            ax.set_xlabel(key)
+            ax.set_ylabel("RMS tracking error |e| [m]")
+            if finite and max(finite) / max(min(finite), 1e-12) > 100:
+                ax.set_yscale("log")
+            ax.set_title(f"sensitivity to {key} (x: a failed run)", fontsize=10)
+            ax.legend(fontsize=8)
+            fig.tight_layout()
+            name = f"sensitivity_{key.replace('.', '_')}.png"
+            fig.savefig(tmp / "figures" / name, dpi=90)
+            plt.close(fig)
+            figs.append((name, f"Sensitivity to `{key}`"))
+        rank = ranking(rows, controllers)
+        lines = [f"# Sweep `{spec.name}`", "", spec.description.strip(), "",
+                 f"Base scenario `{Path(spec.base).name if '/' in spec.base else spec.base}`, design `{spec.design}`"
+                 f"{f' ({spec.samples} samples, sampling seed {spec.seed})' if spec.design != 'grid' else ''}, "
+                 f"{spec.replications} noise seed(s) per condition, "
+                 f"duration {spec.duration if spec.duration is not None else 'of the base'} s; {len(rows)} runs. "
+                 "Results table: `../results.parquet` (one row per run).", "",
+                 "Factors: " + (", ".join(f"`{f.key}` ({_factor_text(f)})" for f in spec.factors) or "none"), "",
+                 "## Robustness ranking", "",
+                 "Ranked by failure rate (a run fails when it diverges, leaves a joint range, saturates more than "
+                 "half the time or raises), then by the 90th percentile of the RMS tracking error "
+                 "|e| = sqrt(rms_x^2 + rms_y^2 + rms_z^2) over the finished runs.", "",
+                 "| rank | controller | runs | failure rate | median |e| [m] | p90 |e| [m] | worst |e| [m] | median chattering |",
+                 "|---:|---|---:|---:|---:|---:|---:|---:|"]
+        for t in rank:
+            lines.append(f"| {t['rank']} | {t['controller']} | {t['runs']} | {100 * t['failure_rate']:.1f} % | "
+                         f"{_g(t['median'])} | {_g(t['p90'])} | {_g(t['worst'])} | {_g(t['chattering'])} |")
+        lines += ["", "## Distributions and sensitivity", ""]
+        lines += [f"![{cap}](figures/{n})\n\n{cap}.\n" for n, cap in figs]
+        lines += ["## Worst runs", "",
+                  f"Per controller the {WORST} worst runs (failures first, then the largest |e|); each file "
+                  "reproduces the run exactly: `heavyarm run worst/<file> --controller <name>`.", "",
+                  "| controller | run | outcome | |e| [m] | overrides | scenario |", "|---|---|---|---:|---|---|"]
+        for c in controllers:
+            mine = sorted((r for r in rows if r["controller"] == c),
+                          key=lambda r: (r["success"], -(r["rms_norm"] if math.isfinite(r["rms_norm"]) else math.inf)))
+            for r in mine[:WORST]:
+                fname = f"{c}_{r['id']}.yaml"
+                (tmp / "worst" / fname).write_text(reproduce_yaml(spec.base, r, spec.duration))
+                over = ", ".join(f"{k} = {_g(v) if isinstance(v, float) else v}"
+                                 for k, v in json.loads(r["overrides"]).items())
+                lines.append(f"| {c} | `{r['id']}` | {'finished' if r['success'] else r['message']} | "
+                             f"{_g(r['rms_norm'])} | {over or '-'}, seed = {r['seed']} | [worst/{fname}](worst/{fname}) |")
+        walls = [r["wall_time"] for r in rows if isinstance(r.get("wall_time"), float)]
+        vers = sorted({(r.get("heavyarm_version"), r.get("drake_version")) for r in rows})
+        lines += ["", "## Provenance", "",
+                  f"Wall time per run: median {_g(float(np.median(walls)) if walls else float('nan'), 's')}, "
+                  f"total {_g(float(np.sum(walls)) if walls else float('nan'), 's')} of worker time. "
+                  "Versions (heavyarm, Drake): " + ", ".join(f"{a} / {b}" for a, b in vers) + ".", ""]
+        (tmp / "report.md").write_text("\n".join(lines))
+    return Path(out) / "report"
+
+
+def _factor_text(f) -> str:
+    if f.values:
+        return "values " + ", ".join(map(str, f.values))
+    if f.distribution == "normal":
+        return f"normal mean {f.mean:g}, std {f.std:g}"
+    return f"{f.distribution} [{f.low:g}, {f.high:g}]"
