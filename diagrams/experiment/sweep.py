@@ -525,6 +525,7 @@ def run_sweep(runs: list[Run], out: Path, workers: int | None = None, scheduler:
     if todo:                       # the finished table in plan order (then rows of other plans, kept)
         planned = {r.id for r in runs}
         write_table(path, ordered + [r for r in existing if r["id"] not in planned])
+        ordered = read_rows(path)[:len(runs)]      # as stored: every row has every column of the table
     return SweepOutcome(ordered, len(todo), skipped, time.perf_counter() - t0, t_cluster, n_workers)
 
 

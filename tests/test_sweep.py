@@ -1,0 +1,214 @@
+"""Sweeps on the real engine (issue 14 item 7): a real dask.distributed LocalCluster with 2 worker
+processes, short runs (0.05-0.2 s simulated), no mock of Dask or of the simulation."""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, load_scenario
+from heavyarm.diagrams.experiment.simulation import simulate
+from heavyarm.diagrams.experiment.sweep import (RESULTS, Run, conditions, flatten, load_spec, plan_runs,
+                                                prepare_folder, read_rows, run_id, run_row, run_sweep,
+                                                spec_from_raw, start_client)
+from heavyarm.diagrams.experiment.sweep_report import reproduce_yaml, write_sweep_report
+
+VOLATILE = ("wall_time", "sim_wall_time", "worker_pid")     # columns that differ between identical runs
+
+
+def spec_text(duration=0.05, samples=2, controllers=("ipsmc", "computed_torque"), replications=1):
+    return (f"name: tiny\nbase: paper\ncontrollers: [{', '.join(controllers)}]\nduration: {duration}\n"
+            f"design: latin_hypercube\nsamples: {samples}\nseed: 7\nreplications: {replications}\n"
+            "factors:\n  plant.payload_weight: {distribution: uniform, low: 3000, high: 6000}\n"
+            "  disturbance.scale: {distribution: log_uniform, low: 0.5, high: 2.0}\n")
+
+
+def same(a, b) -> bool:
+    """Bit-for-bit equality of two values (nan equal to nan, nothing else approximate)."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return type(a) is type(b) and a == b
+
+
+def stable(row: dict) -> dict:
+    return {k: v for k, v in row.items() if k not in VOLATILE}
+
+
+def same_row(a: dict, b: dict) -> bool:
+    a, b = stable(a), stable(b)
+    return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+
+
+@pytest.fixture(scope="module")
+def client():
+    client, cluster = start_client(workers=2)
+    yield client
+    client.close()
+    cluster.close()
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The spec
+
+def test_spec_errors_are_one_line_naming_key_and_value(tmp_path):
+    cases = [
+        ({"base": "paper", "design": "sobol"}, "design = \"sobol\""),
+        ({"base": "paper", "controllers": ["ipsmc", "pid"]}, "unknown controller"),
+        ({"base": "paper", "factors": {"plant.f_v": [1.0]}, "samples": 3}, "a grid has no samples"),
+        ({"base": "paper", "design": "random", "samples": 4,
+          "factors": {"plant.f_v": {"distribution": "log_uniform", "low": 0.0, "high": 1.0}}}, "must be > 0"),
+        ({"base": "paper", "design": "random", "samples": 10**9, "factors": {}}, "samples = 1000000000"),
+        ({"base": "paper", "replications": 0}, "replications = 0"),
+        ({"base": "paper", "bogus": 1}, "unknown key"),
+    ]
+    for raw, needle in cases:
+        with pytest.raises(ScenarioError) as e:
+            spec_from_raw(raw, "s.yaml")
+        assert needle in str(e.value) and "\n" not in str(e.value), str(e.value)
+    # A factor value the scenario refuses is caught while planning, before anything runs, with its key.
+    spec = spec_from_raw({"base": "paper", "factors": {"plant.payload_weight": [4000.0, -1.0]}}, "s.yaml")
+    with pytest.raises(ScenarioError, match=r"plant.payload_weight = -1"):
+        plan_runs(spec)
+    spec = spec_from_raw({"base": "paper", "factors": {"plant.no_such_key": [1.0]}}, "s.yaml")
+    with pytest.raises(ScenarioError, match="unknown key"):
+        plan_runs(spec)
+
+
+def test_designs():
+    grid = spec_from_raw({"base": "paper", "factors": {"plant.f_v": [0.1, 1.0, 10.0], "disturbance.scale": [0, 1]}}, "g")
+    assert conditions(grid) == [{"plant.f_v": a, "disturbance.scale": b} for a in (0.1, 1.0, 10.0) for b in (0, 1)]
+    lhs = spec_from_raw({"base": "paper", "design": "latin_hypercube", "samples": 20, "seed": 3, "factors": {
+        "plant.f_v": {"distribution": "uniform", "low": 0.0, "high": 20.0},
+        "plant.f_s": {"distribution": "log_uniform", "low": 0.01, "high": 100.0}}}, "l")
+    c = conditions(lhs)
+    assert c == conditions(lhs)                     # the sampling seed fixes the design
+    # A Latin hypercube puts exactly one sample in each of the 20 strata of every factor.
+    assert sorted(int(x["plant.f_v"] // 1.0) for x in c) == list(range(20))
+    assert sorted(int((math.log10(x["plant.f_s"]) + 2) // 0.2) for x in c) == list(range(20))
+    rnd = spec_from_raw({"base": "paper", "design": "random", "samples": 4000, "seed": 1, "factors": {
+        "plant.f_v": {"distribution": "normal", "mean": 5.0, "std": 2.0, "low": 0.0}}}, "r")
+    v = np.array([x["plant.f_v"] for x in conditions(rnd)])
+    assert v.min() == 0.0 and abs(np.median(v) - 5.0) < 0.15 and abs(np.percentile(v, 84.13) - 7.0) < 0.25
+
+
+def test_run_id_is_the_content_hash_of_what_runs():
+    spec = spec_from_raw({"base": "paper", "duration": 0.05, "controllers": ["ipsmc", "sign"], "replications": 2,
+                          "factors": {"plant.f_v": [0.1, 0.2]}}, "h")
+    runs = plan_runs(spec)
+    assert len(runs) == 2 * 2 * 2 and len({r.id for r in runs}) == len(runs)
+    assert [r.id for r in runs] == [r.id for r in plan_runs(spec)]
+    r = runs[3]
+    s = load_scenario("paper", overrides={**r.overrides, "duration": 0.05, "seed": r.seed})
+    assert run_id(dump_scenario(s), r.controller) == r.id
+    # The reproduction file of a row names the same scenario, so `heavyarm run FILE` is the same run.
+    row = {"id": r.id, "controller": r.controller, "seed": r.seed, "overrides": json.dumps(r.overrides),
+           "message": "finished"}
+    from heavyarm.diagrams.experiment.scenario import loads_scenario
+    assert run_id(dump_scenario(loads_scenario(reproduce_yaml("paper", row, 0.05))), r.controller) == r.id
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The real cluster
+
+def test_cluster_equals_serial_simulate_bit_for_bit_and_a_raising_run_is_recorded(client, tmp_path):
+    spec = spec_from_raw({"name": "eq", "base": "paper", "duration": 0.1, "controllers": ["ipsmc", "computed_torque"],
+                          "design": "random", "samples": 2, "seed": 5, "factors": {
+                              "plant.payload_weight": {"distribution": "uniform", "low": 3000.0, "high": 6000.0},
+                              "plant.f_v": {"distribution": "log_uniform", "low": 0.1, "high": 100.0}}}, "eq.yaml")
+    runs = plan_runs(spec)
+    # One run whose scenario a worker cannot load (as if the text were damaged on the way): it must raise
+    # on the worker, be recorded, and not stop the others.
+    broken = Run("broken0000000000", "ipsmc", 0, {"plant.f_v": 1.0}, 99,
+                 runs[0].scenario_yaml.replace("time_step: 0.001", "time_step: 0.5"))
+    assert broken.scenario_yaml != runs[0].scenario_yaml
+    out = prepare_folder(tmp_path / "eq")
+    done = run_sweep(runs[:2] + [broken] + runs[2:], out, client=client)
+    assert done.ran == 5 and done.workers == 2
+    rows = {r["id"]: r for r in read_rows(out / RESULTS)}
+    assert len(rows) == 5
+    bad = rows["broken0000000000"]
+    assert bad["success"] is False and bad["raised"] is True
+    assert bad["message"].startswith("raised ScenarioError: ") and "time_step = 0.5" in bad["message"]
+    assert len({r["worker_pid"] for r in rows.values()}) == 2 and os.getpid() not in {r["worker_pid"] for r in rows.values()}
+    for run in runs:
+        row = rows[run.id]
+        assert row["success"] is True and row["raised"] is False
+        scenario = load_scenario("paper", overrides={**run.overrides, "duration": 0.1, "seed": run.seed})
+        serial = flatten(simulate(scenario, run.controller).metrics.to_dict())
+        metrics = {k[2:]: v for k, v in row.items() if k.startswith("m.") and v is not None}
+        serial = {k: v for k, v in serial.items() if k not in ("success",)}
+        assert set(metrics) == set(serial)
+        diff = [k for k in serial if not same(metrics[k], serial[k])]
+        assert not diff, (run.controller, diff[:5])
+        assert row["m.tracking.y.rms"] > 0      # a real run, not an empty row
+        assert row[f"set.plant.payload_weight"] == run.overrides["plant.payload_weight"]
+    # The report of these rows: figures, ranking, and a reproduction file for the failed run.
+    report = write_sweep_report(spec, [rows[r.id] for r in runs] + [bad], out)
+    text = (report / "report.md").read_text()
+    assert "| 1 |" in text and "raised ScenarioError" in text
+    assert (report / "figures" / "distributions.png").stat().st_size > 10_000
+    assert (report / "figures" / "sensitivity_plant_f_v.png").is_file()
+    assert (report / "worst" / "ipsmc_broken0000000000.yaml").is_file()
+
+
+def _sweep_cmd(spec, out, workers):
+    return [sys.executable, "-m", "heavyarm.diagrams.cli", "sweep", str(spec), "--out", str(out),
+            "--workers", str(workers)]
+
+
+def test_resume_after_the_sweep_is_killed(client, tmp_path):
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(spec_text(duration=0.2, samples=5))          # 10 runs
+    runs = plan_runs(load_spec(spec))
+    proc = subprocess.Popen(_sweep_cmd(spec, tmp_path / "killed", 1), cwd=tmp_path, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    table = tmp_path / "killed" / RESULTS
+    deadline = time.time() + 120
+    while time.time() < deadline and len(read_rows(table)) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)         # the sweep and its cluster, at once, mid-sweep
+    proc.wait()
+    before = read_rows(table)                   # the table is whole: it was replaced atomically
+    assert 2 <= len(before) < len(runs), len(before)
+    p = subprocess.run(_sweep_cmd(spec, tmp_path / "killed", 2), cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert f"{len(runs) - len(before)} runs done, {len(before)} found finished" in p.stderr
+    resumed = read_rows(table)
+    # The rows from before the kill are kept as they were (not redone).
+    assert all(same_row(r, next(x for x in resumed if x["id"] == r["id"])) for r in before)
+    # An uninterrupted sweep of the same spec gives the same table, in the same order.
+    whole = run_sweep(runs, prepare_folder(tmp_path / "whole"), client=client).rows
+    assert [r["id"] for r in resumed] == [r.id for r in runs] == [r["id"] for r in whole]
+    for a, b in zip(resumed, whole):
+        assert same_row(a, b), (a["id"], [(k, a.get(k), b.get(k)) for k in set(a) | set(b)
+                                          if k not in VOLATILE and not same(a.get(k), b.get(k))])
+    assert (tmp_path / "killed" / "report" / "report.md").is_file()
+
+
+def test_cli_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path):
+    spec = tmp_path / "s.yaml"
+    spec.write_text(spec_text().replace("high: 6000", "high: -5"))
+    cases = [([str(spec)], "must be above low"),
+             ([str(tmp_path / "none.yaml")], "no such file"),
+             ([str(spec), "--workers", "0"], "--workers = 0"),
+             ([str(spec), "--scheduler", "http://x"], "--scheduler")]
+    user = tmp_path / "mine"
+    user.mkdir()
+    (user / "thesis.txt").write_text("mine")
+    good = tmp_path / "g.yaml"
+    good.write_text(spec_text())
+    cases.append(([str(good), "--out", str(user)], "is not a heavyarm report"))
+    for args, needle in cases:
+        p = subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "sweep", *args], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=120)
+        lines = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and len(lines) == 1 and lines[0].startswith("heavyarm: error: "), p.stderr
+        assert needle in lines[0], lines[0]
+    assert sorted(os.listdir(tmp_path)) == ["g.yaml", "mine", "s.yaml"] and os.listdir(user) == ["thesis.txt"]
