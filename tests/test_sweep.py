@@ -212,3 +212,32 @@ def test_cli_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path):
         assert p.returncode == 2 and len(lines) == 1 and lines[0].startswith("heavyarm: error: "), p.stderr
         assert needle in lines[0], lines[0]
     assert sorted(os.listdir(tmp_path)) == ["g.yaml", "mine", "s.yaml"] and os.listdir(user) == ["thesis.txt"]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Tuning
+
+def test_tune_gives_every_controller_the_same_budget_and_writes_loadable_gains(client, tmp_path):
+    from heavyarm.diagrams.experiment.tune import base_gains, run_cost, tune, tune_spec_from_raw, write_tune_report
+    spec = tune_spec_from_raw({"name": "t", "base": "paper", "controllers": ["sign", "computed_torque"],
+                               "duration": 0.1, "trials": 3, "seed": 2,
+                               "training": [{"plant.payload_weight": 4000.0}, {"plant.payload_weight": 6000.0}],
+                               "held_out": [{"plant.payload_weight": 5000.0, "plant.f_v": 100.0}]}, "t.yaml")
+    result = tune(spec, client=client)
+    for c in spec.controllers:
+        trials = [t for t in result["trials"] if t["controller"] == c]
+        assert len(trials) == spec.trials
+        assert json.loads(trials[0]["gains"]) == base_gains(spec, c)     # the base gains are trial 0
+        r = result["controllers"][c]
+        assert r["train_tuned"] == min(t["value"] for t in trials) <= r["train_base"]
+        # The held-out objective is the mean J of the tuned gains' runs, recomputed here serially.
+        rows = [run_row({"id": "x", "controller": c, "scenario_yaml": dump_scenario(
+            load_scenario("paper", overrides={**cond, **r["tuned_gains"], "duration": 0.1}))}) for cond in spec.held_out]
+        assert r["held_tuned"] == sum(run_cost(x, spec.objective) for x in rows) / len(rows)
+    out = write_tune_report(spec, result, tmp_path / "tuned")
+    assert "J train, tuned" in (out / "report.md").read_text()
+    s = load_scenario(str(out / "tuned" / "sign.yaml"))
+    assert s.sliding_mode.laws.eps == result["controllers"]["sign"]["tuned_gains"]["sliding_mode.laws.eps"]
+    with pytest.raises(ScenarioError, match="gains.sign at high ends"):
+        tune_spec_from_raw({"base": "paper", "controllers": ["sign"], "training": [{}], "held_out": [{}],
+                            "gains": {"sign": {"sliding_mode.laws.eps": {"low": 1.0, "high": 1e9, "log": True}}}}, "t")

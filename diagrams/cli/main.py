@@ -305,6 +305,28 @@ def _sweep(args) -> int:
     return EXIT_DIVERGED if any(not r["success"] for r in done.rows) else EXIT_OK
 
 
+def _tune(args) -> int:
+    from heavyarm.diagrams.experiment.output import check_folder
+    from heavyarm.diagrams.experiment.tune import load_tune_spec, tune, write_tune_report
+    _check_cluster_args(args)
+    spec = load_tune_spec(args.spec)
+    out = check_folder(args.out or Path("reports") / spec.name, make_parent=args.out is None)
+    n_runs = len(spec.controllers) * (spec.trials * len(spec.training) + 2 * len(spec.held_out))
+    print(f"tune {spec.name}: {len(spec.controllers)} controllers x {spec.trials} trials x {len(spec.training)} "
+          f"training conditions, then {len(spec.held_out)} held out: {n_runs} runs", file=sys.stderr)
+
+    def progress(c, done, total, best, elapsed):
+        print(f"  {c:<16}{done:>5}/{total} trials  best J {best:.4g}  elapsed {elapsed:.0f} s", file=sys.stderr,
+              flush=True)
+    result = tune(spec, args.workers, args.scheduler, progress)
+    write_tune_report(spec, result, out)
+    print(f"{'controller':<16}{'J train base':>14}{'J train tuned':>15}{'J held base':>13}{'J held tuned':>14}")
+    for c, r in sorted(result["controllers"].items(), key=lambda kv: kv[1]["held_tuned"]):
+        print(f"{c:<16}{r['train_base']:>14.4g}{r['train_tuned']:>15.4g}{r['held_base']:>13.4g}{r['held_tuned']:>14.4g}")
+    print(f"wrote {out}/report.md and {out}/tuned/")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``heavyarm`` argument parser (its --help lists the exit codes)."""
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
@@ -356,6 +378,10 @@ def build_parser() -> argparse.ArgumentParser:
                         epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     _cluster_args(sw)
     sw.set_defaults(func=_sweep)
+    tu = sub.add_parser("tune", help="equal-budget gain tuning of every controller with Optuna on Dask; "
+                        "held-out comparison", epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _cluster_args(tu)
+    tu.set_defaults(func=_tune)
     return p
 
 

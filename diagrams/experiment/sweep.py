@@ -532,3 +532,34 @@ def run_sweep(runs: list[Run], out: Path, workers: int | None = None, scheduler:
 def write_spec_copy(spec_path: Path, dest: Path) -> None:
     """Keeps the spec as run beside its results (atomically)."""
     _replace(dest, Path(spec_path).read_bytes())
+
+
+def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), controller: str = "ipsmc") -> dict:
+    """Sweep throughput on 1 and 2 workers (issue 14 item 6), against the same runs done serially here.
+
+    The runs are ``paper`` with ``n_runs`` noise seeds, ``duration`` s each.  Returns seconds of wall
+    time: ``serial`` (in this process, after one warm-up run), per worker count the sweep's ``wall``
+    (cluster start excluded; the first run on each worker pays its import of Drake) and ``start``; the
+    ratio of 1-worker to n-worker wall time, and the per-run overhead of the cluster
+    (1-worker wall - serial) / n_runs.
+    """
+    import tempfile
+    spec = spec_from_raw({"name": "scaling", "base": "paper", "duration": duration, "controllers": [controller],
+                          "replications": n_runs}, "<scaling>")
+    runs = plan_runs(spec)
+    run_row({"id": "warm", "controller": controller, "scenario_yaml": runs[0].scenario_yaml})
+    t = time.perf_counter()
+    for r in runs:
+        run_row({"id": r.id, "controller": r.controller, "scenario_yaml": r.scenario_yaml})
+    out = {"n_runs": n_runs, "duration": duration, "serial": time.perf_counter() - t, "workers": {},
+           "load_before": os.getloadavg()[0]}
+    for n in workers:
+        with tempfile.TemporaryDirectory() as tmp:
+            done = run_sweep(runs, prepare_folder(Path(tmp) / "s"), workers=n)
+        out["workers"][n] = {"wall": done.wall_time - done.cluster_start, "start": done.cluster_start,
+                             "mean_run_wall": float(np.mean([r["wall_time"] for r in done.rows]))}
+    w = out["workers"]
+    if 1 in w:
+        out["overhead_per_run"] = (w[1]["wall"] - out["serial"]) / n_runs
+        out["speedup"] = {n: w[1]["wall"] / w[n]["wall"] for n in w}
+    return out

@@ -1,0 +1,317 @@
+"""Equal-budget gain tuning with Optuna on the Dask cluster (issue 14 item 4).
+
+Every controller gets the same number of trials over its own gains (``GAINS``: Lambda and the reaching
+law for the sliding-mode laws, omega_n for computed torque, omega_n and the impedance for the impedance
+baseline), the first trial being the base scenario's gains, so the tuned gains are never worse on the
+training conditions than the ones it started from.  One stated objective for every controller, per
+run (lower is better):
+
+    J = |e|_rms + w_c * chattering_index + w_s * saturation_share      (a finished run)
+    J = divergence_penalty                                              (a run that fails or raises)
+
+with |e|_rms = sqrt(rms_x^2 + rms_y^2 + rms_z^2) [m], chattering_index the mean share of actuator power
+above 5 Hz after 1 s (metrics.py), saturation_share the share of samples with an actuator at its limit.
+A trial's value is the mean of J over the training conditions.  The best gains are then run on held-out
+conditions that tuning never saw, beside the base gains on the same conditions.
+
+A trial is a set of runs (one per training condition), sent to the workers as scenario text like a
+sweep's runs (``sweep.run_row``); Optuna's ask-and-tell interface keeps the study in this process
+(in memory, TPE seeded by the spec), asking a batch of trials at a time so every worker is busy.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from heavyarm.diagrams.experiment.output import report_folder
+from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, load_scenario, parse_yaml, resolve
+from heavyarm.diagrams.experiment.sweep import (SPEC_BYTES, _number, read_rows, run_id, run_row, start_client,
+                                                table_of)
+from heavyarm.diagrams.experiment.sweep_report import nested, rms_norm
+
+LAW = ("sliding_mode.Lambda", "sliding_mode.laws.eps", "force.K_fp")
+# Search space per controller: key -> (low, high, log scale).  Wide around the paper's values.
+GAINS = {
+    "ipsmc": {"sliding_mode.Lambda": (1e-5, 100.0, True), "sliding_mode.laws.eps": (1.0, 1000.0, True),
+              "sliding_mode.laws.k1": (0.5, 50.0, True), "sliding_mode.laws.k2": (0.5, 50.0, True),
+              "sliding_mode.laws.mu": (1e-3, 0.5, True), "sliding_mode.laws.phi": (0.02, 0.45, False),
+              "force.K_fp": (0.0, 2.0, False)},
+    "power": {"sliding_mode.Lambda": (1e-5, 100.0, True), "sliding_mode.laws.eps": (1.0, 1000.0, True),
+              "sliding_mode.laws.power_alpha": (0.1, 0.9, False), "force.K_fp": (0.0, 2.0, False)},
+    "sign": {"sliding_mode.Lambda": (1e-5, 100.0, True), "sliding_mode.laws.eps": (1.0, 1000.0, True),
+             "force.K_fp": (0.0, 2.0, False)},
+    "computed_torque": {"baselines.omega_n": (1.0, 100.0, True)},
+    "impedance": {"baselines.omega_n": (1.0, 100.0, True), "impedance.M_d": (100.0, 1e4, True),
+                  "impedance.B_d": (1e4, 1e6, True), "impedance.K_d": (1e4, 4e6, True)},
+}
+TOP_KEYS = ("name", "description", "base", "controllers", "duration", "trials", "batch", "seed", "objective",
+            "training", "held_out", "gains")
+OBJECTIVE = {"chattering_weight": 0.01, "saturation_weight": 0.1, "divergence_penalty": 1.0}
+MAX_TRIALS = 10_000
+MAX_CONDITIONS = 1_000
+
+
+@dataclass(frozen=True)
+class TuneSpec:
+    """A validated tuning spec (``load_tune_spec``)."""
+    name: str
+    base: str
+    controllers: tuple
+    trials: int                       # per controller, the same for every one
+    training: tuple                   # of override mappings
+    held_out: tuple
+    gains: dict                       # controller -> {key: (low, high, log)}
+    objective: dict                   # OBJECTIVE's keys
+    duration: float | None = None
+    batch: int = 0                    # trials asked at once (0: the number of workers)
+    seed: int = 0
+    description: str = ""
+    where: str = "<tune spec>"
+
+
+def _conditions(where, key, raw) -> tuple:
+    if not isinstance(raw, list) or not raw or len(raw) > MAX_CONDITIONS:
+        raise ScenarioError(f"{where}: {key}: must be a list of 1 to {MAX_CONDITIONS} mappings of dotted keys to values")
+    for i, c in enumerate(raw):
+        if not isinstance(c, dict):
+            raise ScenarioError(f"{where}: {key}[{i}] = {c!r}: must map dotted scenario keys to values")
+    return tuple(dict(c) for c in raw)
+
+
+def tune_spec_from_raw(raw, where: str) -> TuneSpec:
+    """A ``TuneSpec`` from parsed YAML; ScenarioError (one line) on a bad value."""
+    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: <top> = {raw!r}: must be a mapping (base, controllers, trials, training, ...)")
+    for k in raw:
+        if k not in TOP_KEYS:
+            raise ScenarioError(f"{where}: {k!r}: unknown key (known: {', '.join(TOP_KEYS)})")
+    if not isinstance(raw.get("base"), str) or not raw["base"]:
+        raise ScenarioError(f"{where}: base = {raw.get('base')!r}: must name a scenario (e.g. paper) or a path")
+    controllers = raw.get("controllers", list(CONTROLLERS))
+    if not isinstance(controllers, list) or not controllers or len(set(controllers)) != len(controllers):
+        raise ScenarioError(f"{where}: controllers = {controllers!r}: must be a list of distinct controller names")
+    for c in controllers:
+        if c not in CONTROLLERS:
+            raise ScenarioError(f"{where}: controllers = {c!r}: unknown controller (choose from {', '.join(CONTROLLERS)})")
+    trials = _number(where, "trials", raw.get("trials", 20), 1, MAX_TRIALS, integer=True)
+    batch = _number(where, "batch", raw.get("batch", 0), 0, 1024, integer=True)
+    seed = _number(where, "seed", raw.get("seed", 0), 0, 2**32 - 1, integer=True)
+    objective = dict(OBJECTIVE)
+    obj = raw.get("objective", {}) or {}
+    if not isinstance(obj, dict):
+        raise ScenarioError(f"{where}: objective = {obj!r}: must map {', '.join(OBJECTIVE)} to numbers")
+    for k, v in obj.items():
+        if k not in OBJECTIVE:
+            raise ScenarioError(f"{where}: objective.{k}: unknown key (known: {', '.join(OBJECTIVE)})")
+        objective[k] = float(_number(where, f"objective.{k}", v, 0.0, 1e6))
+    gains = {c: dict(GAINS[c]) for c in controllers}
+    for c, space in (raw.get("gains") or {}).items():
+        if c not in gains or not isinstance(space, dict):
+            raise ScenarioError(f"{where}: gains.{c}: must be one of the controllers, mapping keys to "
+                                "{low, high, log}")
+        for key, r in space.items():
+            if not isinstance(r, dict) or set(r) - {"low", "high", "log"} or not {"low", "high"} <= set(r):
+                raise ScenarioError(f"{where}: gains.{c}.{key} = {r!r}: must be {{low: L, high: H, log: true|false}}")
+            lo = _number(where, f"gains.{c}.{key}.low", r["low"])
+            hi = _number(where, f"gains.{c}.{key}.high", r["high"])
+            log = r.get("log", False)
+            if not lo < hi or (log and lo <= 0) or not isinstance(log, bool):
+                raise ScenarioError(f"{where}: gains.{c}.{key} = {r!r}: needs low < high (and low > 0 with log: true)")
+            gains[c][key] = (float(lo), float(hi), log)
+    duration = raw.get("duration")
+    if duration is not None:
+        _number(where, "duration", duration, 1e-6, 3600.0)
+        duration = float(duration)
+    base = raw["base"]
+    if "/" in base or base.endswith((".yaml", ".yml")):
+        folder = Path(where).parent if where.endswith((".yaml", ".yml")) else Path.cwd()
+        base = str((folder / base).resolve()) if not Path(base).is_absolute() else base
+    name = raw.get("name", "tuned")
+    if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
+        raise ScenarioError(f"{where}: name = {name!r}: must be a file-name slug")
+    spec = TuneSpec(name, base, tuple(controllers), int(trials), _conditions(where, "training", raw.get("training")),
+                    _conditions(where, "held_out", raw.get("held_out")), gains, objective, duration, int(batch),
+                    int(seed), str(raw.get("description", "")), where)
+    # Every corner of every search space on every condition is a valid scenario (checked before any run).
+    for c in controllers:
+        for cond in spec.training + spec.held_out:
+            for corner in (0, 1):
+                scenario_of(spec, cond, {k: v[corner] for k, v in gains[c].items()}, f"{where}: gains.{c} at "
+                            f"{'low' if corner == 0 else 'high'} ends on condition {cond}")
+    return spec
+
+
+def load_tune_spec(path) -> TuneSpec:
+    """Reads and validates a tuning spec file."""
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(data) > SPEC_BYTES:
+        raise ScenarioError(f"{path}: too large for a tuning spec (at most {SPEC_BYTES} bytes)")
+    try:
+        text = data.decode()
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: not UTF-8 text") from None
+    return tune_spec_from_raw(parse_yaml(text, str(path)), str(path))
+
+
+def scenario_of(spec: TuneSpec, condition: dict, gains: dict, label: str = "tune"):
+    """The scenario of one condition with ``gains`` (and the spec's duration)."""
+    over = {**condition, **gains}
+    if spec.duration is not None:
+        over["duration"] = spec.duration
+    return load_scenario(resolve(spec.base), overrides=[(k, v, label) for k, v in over.items()])
+
+
+def run_cost(row: dict, objective: dict) -> float:
+    """J of one run (the module docstring)."""
+    if not row.get("success"):
+        return objective["divergence_penalty"]
+    return (rms_norm(row) + objective["chattering_weight"] * (row.get("m.chattering_index") or 0.0)
+            + objective["saturation_weight"] * (row.get("m.saturation_share") or 0.0))
+
+
+def base_gains(spec: TuneSpec, controller: str) -> dict:
+    """The base scenario's values of the controller's gains."""
+    s = scenario_of(spec, {}, {})
+    out = {}
+    for key in spec.gains[controller]:
+        node = s
+        for p in key.split("."):
+            node = getattr(node, p)
+        out[key] = float(node)
+    return out
+
+
+def _evaluate(client, spec, controller, gain_sets, conditions):
+    """Runs every gain set on every condition on the cluster; per gain set the rows, in condition order."""
+    tasks = []
+    for gi, gains in enumerate(gain_sets):
+        for ci, cond in enumerate(conditions):
+            text = dump_scenario(scenario_of(spec, cond, gains))
+            tasks.append((gi, ci, {"id": run_id(text, controller), "controller": controller, "scenario_yaml": text}))
+    futures = [client.submit(run_row, t, pure=False) for _, _, t in tasks]
+    results = client.gather(futures)
+    out = [[None] * len(conditions) for _ in gain_sets]
+    for (gi, ci, _), r in zip(tasks, results):
+        out[gi][ci] = r
+    return out
+
+
+def tune(spec: TuneSpec, workers: int | None = None, scheduler: str | None = None, progress=None,
+         client=None) -> dict:
+    """Tunes every controller with the same budget, then runs the best and the base gains held out.
+
+    Returns plain data: per controller the base and tuned gains, their training and held-out objective,
+    the held-out rows, and every trial (``trials``: a list of dicts).
+    """
+    import optuna
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    own = client is None
+    client, cluster = start_client(workers, scheduler) if own else (client, None)
+    t0 = time.perf_counter()
+    try:
+        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        batch = spec.batch or max(1, n_workers // max(1, len(spec.training)) or 1)
+        out = {"controllers": {}, "trials": [], "workers": n_workers, "batch": batch}
+        for c in spec.controllers:
+            space = spec.gains[c]
+            study = optuna.create_study(direction="minimize",
+                                        sampler=optuna.samplers.TPESampler(seed=spec.seed, constant_liar=True))
+            study.enqueue_trial(base_gains(spec, c))
+            done = 0
+            while done < spec.trials:
+                asked = [study.ask() for _ in range(min(batch, spec.trials - done))]
+                sets = [{k: t.suggest_float(k, lo, hi, log=log) for k, (lo, hi, log) in space.items()} for t in asked]
+                rows = _evaluate(client, spec, c, sets, spec.training)
+                for trial, gains, rs in zip(asked, sets, rows):
+                    value = sum(run_cost(r, spec.objective) for r in rs) / len(rs)
+                    study.tell(trial, value)
+                    out["trials"].append({"controller": c, "trial": trial.number, "value": value,
+                                          "failed_runs": sum(not r.get("success") for r in rs),
+                                          "gains": json.dumps(gains, sort_keys=True)})
+                done += len(asked)
+                if progress is not None:
+                    progress(c, done, spec.trials, study.best_value, time.perf_counter() - t0)
+            best = dict(study.best_params)
+            base = base_gains(spec, c)
+            held = _evaluate(client, spec, c, [base, best], spec.held_out)
+            cost = [sum(run_cost(r, spec.objective) for r in rs) / len(rs) for rs in held]
+            base_train = next(t["value"] for t in out["trials"] if t["controller"] == c and t["trial"] == 0)
+            out["controllers"][c] = {
+                "base_gains": base, "tuned_gains": best, "train_base": base_train, "train_tuned": study.best_value,
+                "held_base": cost[0], "held_tuned": cost[1],
+                "held_failures_base": sum(not r.get("success") for r in held[0]),
+                "held_failures_tuned": sum(not r.get("success") for r in held[1]),
+                "held_rms_tuned": [rms_norm(r) for r in held[1]], "held_rms_base": [rms_norm(r) for r in held[0]]}
+        out["wall_time"] = time.perf_counter() - t0
+        return out
+    finally:
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def tuned_scenario_yaml(spec: TuneSpec, controller: str, gains: dict) -> str:
+    """The tuned gains as a scenario file layered on the base (``heavyarm run FILE --controller NAME``)."""
+    import yaml
+    head = (f"# {controller} tuned by `heavyarm tune` ({spec.trials} trials, objective in report.md)\n"
+            f"# heavyarm run <this file> --controller {controller}\n")
+    return head + yaml.safe_dump({"base": spec.base, **nested(gains)}, sort_keys=False)
+
+
+def _g(x) -> str:
+    return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.4g}"
+
+
+def write_tune_report(spec: TuneSpec, result: dict, out) -> Path:
+    """Writes report.md, trials.parquet and tuned/<controller>.yaml into ``out`` (atomically)."""
+    import io
+    import pyarrow.parquet as pq
+    o = spec.objective
+    with report_folder(out, make_parent=True) as tmp:
+        (tmp / "tuned").mkdir()
+        buf = io.BytesIO()
+        pq.write_table(table_of(result["trials"]), buf)
+        (tmp / "trials.parquet").write_bytes(buf.getvalue())
+        lines = [f"# Equal-budget tuning `{spec.name}`", "", spec.description.strip(), "",
+                 f"Base scenario `{Path(spec.base).name}`; {spec.trials} trials per controller (the first is the "
+                 f"base gains), TPE sampler seeded {spec.seed}, batches of {result['batch']} trials on "
+                 f"{result['workers']} Dask workers; {len(spec.training)} training and {len(spec.held_out)} "
+                 f"held-out conditions; {result['wall_time']:.0f} s in all.", "",
+                 "Objective per run (lower is better), the same for every controller: "
+                 f"J = |e|_rms + {o['chattering_weight']:g} x chattering index + {o['saturation_weight']:g} x "
+                 f"saturated share; a run that diverges or raises counts J = {o['divergence_penalty']:g}. "
+                 "|e|_rms = sqrt(rms_x^2 + rms_y^2 + rms_z^2) [m]. A trial's value is the mean J over the "
+                 "training conditions.", "",
+                 "Training conditions: " + "; ".join(json.dumps(c) for c in spec.training), "",
+                 "Held-out conditions: " + "; ".join(json.dumps(c) for c in spec.held_out), "",
+                 "## Every controller at its tuned best", "",
+                 "| controller | J train, base | J train, tuned | J held-out, base | J held-out, tuned | "
+                 "held-out failures base / tuned | tuned gains (file) |", "|---|---:|---:|---:|---:|---:|---|"]
+        ranked = sorted(result["controllers"].items(), key=lambda kv: kv[1]["held_tuned"])
+        for c, r in ranked:
+            (tmp / "tuned" / f"{c}.yaml").write_text(tuned_scenario_yaml(spec, c, r["tuned_gains"]))
+            lines.append(f"| {c} | {_g(r['train_base'])} | {_g(r['train_tuned'])} | {_g(r['held_base'])} | "
+                         f"{_g(r['held_tuned'])} | {r['held_failures_base']} / {r['held_failures_tuned']} | "
+                         f"[tuned/{c}.yaml](tuned/{c}.yaml) |")
+        lines += ["", "## Base against tuned gains", ""]
+        for c, r in ranked:
+            lines += [f"### {c}", "", "| gain | base | tuned | searched |", "|---|---:|---:|---|"]
+            for k, v in r["tuned_gains"].items():
+                lo, hi, log = spec.gains[c][k]
+                lines.append(f"| `{k}` | {_g(r['base_gains'][k])} | {_g(v)} | [{lo:g}, {hi:g}]"
+                             f"{' log' if log else ''} |")
+            lines.append("")
+        lines += ["Every trial: `trials.parquet` (controller, trial, value, failed runs, gains as JSON).", ""]
+        (tmp / "report.md").write_text("\n".join(lines))
+    return Path(out)
