@@ -158,17 +158,20 @@ def _factor(where: str, key, raw) -> Factor:
     return Factor(key, (), dist, p.get("low"), p.get("high"), p.get("mean"), p.get("std"))
 
 
-def spec_from_raw(raw, where: str) -> SweepSpec:
-    """A ``SweepSpec`` from parsed YAML; raises ScenarioError (one line) on any bad value."""
+def spec_head(raw, where: str, known: tuple, what: str) -> tuple[str, list, str]:
+    """The part every study spec shares (a sweep's, a tuning's): a mapping of ``known`` keys with a
+    ``base`` scenario and distinct ``controllers``.  Returns (name, controllers, base), a relative base
+    path resolved against the spec's folder."""
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     if not isinstance(raw, dict):
-        raise ScenarioError(f"{where}: <top> = {_fmt(raw)}: must be a mapping (base, controllers, factors, ...)")
+        raise ScenarioError(f"{where}: <top> = {_fmt(raw)}: must be a mapping ({', '.join(known[2:6])}, ...)")
     for k in raw:
-        if k not in TOP_KEYS:
-            raise ScenarioError(f"{where}: {_fmt(k)}: unknown key (known: {', '.join(TOP_KEYS)})")
-    if "base" not in raw or not isinstance(raw["base"], str) or not raw["base"]:
-        raise ScenarioError(f"{where}: base = {_fmt(raw.get('base'))}: must name a scenario (e.g. paper) or a path")
-    name = raw.get("name", Path(where).stem if where.endswith((".yaml", ".yml")) else "sweep")
+        if k not in known:
+            raise ScenarioError(f"{where}: {_fmt(k)}: unknown key (known: {', '.join(known)})")
+    base = raw.get("base")
+    if not isinstance(base, str) or not base:
+        raise ScenarioError(f"{where}: base = {_fmt(base)}: must name a scenario (e.g. paper) or a path")
+    name = raw.get("name", Path(where).stem if where.endswith((".yaml", ".yml")) else what)
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").replace(".", "").isalnum():
         raise ScenarioError(f"{where}: name = {_fmt(name)}: must be a file-name slug (letters, digits, _ . -)")
     controllers = raw.get("controllers", list(CONTROLLERS))
@@ -181,6 +184,15 @@ def spec_from_raw(raw, where: str) -> SweepSpec:
             raise ScenarioError(f"{where}: controllers = {_fmt(c)}: unknown controller (choose from {', '.join(CONTROLLERS)})")
     if len(set(controllers)) != len(controllers):
         raise ScenarioError(f"{where}: controllers = {_fmt(controllers)}: a controller is named twice")
+    if "/" in base or base.endswith((".yaml", ".yml")):       # a path is relative to the spec's folder
+        folder = Path(where).parent if where.endswith((".yaml", ".yml")) else Path.cwd()
+        base = str((folder / base).resolve()) if not Path(base).is_absolute() else base
+    return name, controllers, base
+
+
+def spec_from_raw(raw, where: str) -> SweepSpec:
+    """A ``SweepSpec`` from parsed YAML; raises ScenarioError (one line) on any bad value."""
+    name, controllers, base = spec_head(raw, where, TOP_KEYS, "sweep")
     design = raw.get("design", "grid")
     if design not in DESIGNS:
         raise ScenarioError(f"{where}: design = {_fmt(design)}: must be one of {', '.join(DESIGNS)}")
@@ -212,10 +224,6 @@ def spec_from_raw(raw, where: str) -> SweepSpec:
     description = raw.get("description", "")
     if not isinstance(description, str) or len(description) > 10_000:
         raise ScenarioError(f"{where}: description: must be text of at most 10000 characters")
-    base = raw["base"]
-    if "/" in base or base.endswith((".yaml", ".yml")):       # a path is relative to the spec's folder
-        folder = Path(where).parent if where.endswith((".yaml", ".yml")) else Path.cwd()
-        base = str((folder / base).resolve()) if not Path(base).is_absolute() else base
     return SweepSpec(name, base, tuple(controllers), factors, design, int(samples), int(seed), int(reps),
                      duration, description, where)
 

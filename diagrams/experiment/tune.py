@@ -28,7 +28,7 @@ from pathlib import Path
 
 from heavyarm.diagrams.experiment.output import report_folder
 from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, load_scenario, parse_yaml, resolve
-from heavyarm.diagrams.experiment.sweep import (SPEC_BYTES, _number, read_rows, run_id, run_row, start_client,
+from heavyarm.diagrams.experiment.sweep import (SPEC_BYTES, _number, run_id, run_row, spec_head, start_client,
                                                 table_of)
 from heavyarm.diagrams.experiment.sweep_report import nested, rms_norm
 
@@ -47,8 +47,8 @@ GAINS = {
     "impedance": {"baselines.omega_n": (1.0, 100.0, True), "impedance.M_d": (100.0, 1e4, True),
                   "impedance.B_d": (1e4, 1e6, True), "impedance.K_d": (1e4, 4e6, True)},
 }
-TOP_KEYS = ("name", "description", "base", "controllers", "duration", "trials", "batch", "seed", "objective",
-            "training", "held_out", "gains")
+TOP_KEYS = ("name", "description", "base", "controllers", "trials", "training", "held_out", "duration", "batch",
+            "seed", "objective", "gains")
 OBJECTIVE = {"chattering_weight": 0.01, "saturation_weight": 0.1, "divergence_penalty": 1.0}
 MAX_TRIALS = 10_000
 MAX_CONDITIONS = 1_000
@@ -83,20 +83,7 @@ def _conditions(where, key, raw) -> tuple:
 
 def tune_spec_from_raw(raw, where: str) -> TuneSpec:
     """A ``TuneSpec`` from parsed YAML; ScenarioError (one line) on a bad value."""
-    from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
-    if not isinstance(raw, dict):
-        raise ScenarioError(f"{where}: <top> = {raw!r}: must be a mapping (base, controllers, trials, training, ...)")
-    for k in raw:
-        if k not in TOP_KEYS:
-            raise ScenarioError(f"{where}: {k!r}: unknown key (known: {', '.join(TOP_KEYS)})")
-    if not isinstance(raw.get("base"), str) or not raw["base"]:
-        raise ScenarioError(f"{where}: base = {raw.get('base')!r}: must name a scenario (e.g. paper) or a path")
-    controllers = raw.get("controllers", list(CONTROLLERS))
-    if not isinstance(controllers, list) or not controllers or len(set(controllers)) != len(controllers):
-        raise ScenarioError(f"{where}: controllers = {controllers!r}: must be a list of distinct controller names")
-    for c in controllers:
-        if c not in CONTROLLERS:
-            raise ScenarioError(f"{where}: controllers = {c!r}: unknown controller (choose from {', '.join(CONTROLLERS)})")
+    name, controllers, base = spec_head(raw, where, TOP_KEYS, "tuned")
     trials = _number(where, "trials", raw.get("trials", 20), 1, MAX_TRIALS, integer=True)
     batch = _number(where, "batch", raw.get("batch", 0), 0, 1024, integer=True)
     seed = _number(where, "seed", raw.get("seed", 0), 0, 2**32 - 1, integer=True)
@@ -126,13 +113,6 @@ def tune_spec_from_raw(raw, where: str) -> TuneSpec:
     if duration is not None:
         _number(where, "duration", duration, 1e-6, 3600.0)
         duration = float(duration)
-    base = raw["base"]
-    if "/" in base or base.endswith((".yaml", ".yml")):
-        folder = Path(where).parent if where.endswith((".yaml", ".yml")) else Path.cwd()
-        base = str((folder / base).resolve()) if not Path(base).is_absolute() else base
-    name = raw.get("name", "tuned")
-    if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
-        raise ScenarioError(f"{where}: name = {name!r}: must be a file-name slug")
     spec = TuneSpec(name, base, tuple(controllers), int(trials), _conditions(where, "training", raw.get("training")),
                     _conditions(where, "held_out", raw.get("held_out")), gains, objective, duration, int(batch),
                     int(seed), str(raw.get("description", "")), where)
