@@ -130,6 +130,11 @@ def test_cluster_equals_serial_simulate_bit_for_bit_and_a_raising_run_is_recorde
     out = prepare_folder(tmp_path / "eq")
     done = run_sweep(runs[:2] + [broken] + runs[2:], out, client=client)
     assert done.ran == 5 and done.workers == 2
+    # The local cluster listens on localhost only: the scheduler, every worker (and the dashboard).
+    info = client.scheduler_info()
+    assert client.scheduler.address.startswith("tcp://127.0.0.1:")
+    assert all(a.startswith("tcp://127.0.0.1:") for a in info["workers"]), list(info["workers"])
+    assert info["workers"] and all(w["nthreads"] == 1 for w in info["workers"].values())
     rows = {r["id"]: r for r in read_rows(out / RESULTS)}
     assert len(rows) == 5
     bad = rows["broken0000000000"]
@@ -241,3 +246,37 @@ def test_tune_gives_every_controller_the_same_budget_and_writes_loadable_gains(c
     with pytest.raises(ScenarioError, match="gains.sign at high ends"):
         tune_spec_from_raw({"base": "paper", "controllers": ["sign"], "training": [{}], "held_out": [{}],
                             "gains": {"sign": {"sliding_mode.laws.eps": {"low": 1.0, "high": 1e9, "log": True}}}}, "t")
+
+
+def test_sweep_on_an_existing_cluster_started_with_the_dask_cli(tmp_path):
+    """`--scheduler` with a scheduler and a worker started as docs/sweeps.md says (`dask scheduler`,
+    `dask worker`), here on 127.0.0.1."""
+    import socket
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    dask = Path(sys.executable).with_name("dask")
+    started = []
+    try:
+        started.append(subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                         "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                        start_new_session=True))
+        started.append(subprocess.Popen([str(dask), "worker", f"tcp://127.0.0.1:{port}", "--nthreads", "1",
+                                         "--no-dashboard", "--host", "127.0.0.1"], stdout=subprocess.DEVNULL,
+                                        stderr=subprocess.DEVNULL, start_new_session=True))
+        from dask.distributed import Client
+        with Client(f"tcp://127.0.0.1:{port}", timeout="60s") as c:
+            c.wait_for_workers(1, timeout=60)
+        spec = tmp_path / "tiny.yaml"
+        spec.write_text(spec_text(duration=0.05, samples=1))
+        p = subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "sweep", str(spec), "--out",
+                            str(tmp_path / "out"), "--scheduler", f"tcp://127.0.0.1:{port}"], cwd=tmp_path,
+                           capture_output=True, text=True, timeout=180)
+        assert p.returncode == 0, p.stderr
+        rows = read_rows(tmp_path / "out" / RESULTS)
+        assert len(rows) == 2 and all(r["success"] for r in rows)
+        assert "2 runs done, 0 found finished" in p.stderr and "1 workers" in p.stderr
+    finally:
+        for proc in reversed(started):
+            os.killpg(proc.pid, signal.SIGTERM)
+            proc.wait(timeout=30)
