@@ -210,13 +210,17 @@ def test_cli_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path):
     good = tmp_path / "g.yaml"
     good.write_text(spec_text())
     cases.append(([str(good), "--out", str(user)], "is not a heavyarm report"))
+    huge = tmp_path / "huge.yaml"
+    huge.write_text("base: paper\nduration: 3600\ncontrollers: [ipsmc]\nfactors:\n  time_step: [1.0e-5]\n")
+    cases.append(([str(huge), "--workers", "2"], "the logs would take about"))
     for args, needle in cases:
         p = subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "sweep", *args], cwd=tmp_path,
                            capture_output=True, text=True, timeout=120)
         lines = p.stderr.strip().splitlines()
         assert p.returncode == 2 and len(lines) == 1 and lines[0].startswith("heavyarm: error: "), p.stderr
         assert needle in lines[0], lines[0]
-    assert sorted(os.listdir(tmp_path)) == ["g.yaml", "mine", "s.yaml"] and os.listdir(user) == ["thesis.txt"]
+    assert sorted(os.listdir(tmp_path)) == ["g.yaml", "huge.yaml", "mine", "s.yaml"]
+    assert os.listdir(user) == ["thesis.txt"]
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -277,6 +277,13 @@ def _check_cluster_args(args) -> None:
         raise UsageError(f"--scheduler = {args.scheduler!r}: must be tcp://HOST:PORT or tls://HOST:PORT")
 
 
+def _check_study_memory(scenario_yaml: str, workers, where: str) -> None:
+    """Refuses a study whose longest run's logs, once per local worker, would not fit in memory."""
+    from heavyarm.diagrams.experiment.scenario import check_memory, loads_scenario
+    from heavyarm.diagrams.experiment.sweep import default_workers
+    check_memory(loads_scenario(scenario_yaml, where), workers or default_workers(), where)
+
+
 def _sweep(args) -> int:
     from heavyarm.diagrams.experiment.sweep import (SPEC_COPY, SweepProgress, load_spec, plan_runs,
                                                     prepare_folder, run_sweep, write_spec_copy)
@@ -285,6 +292,7 @@ def _sweep(args) -> int:
     _check_cluster_args(args)
     spec = load_spec(args.spec)
     runs = plan_runs(spec)
+    _check_study_memory(max(runs, key=lambda r: r.samples).scenario_yaml, args.workers, spec.where)
     check_folder(args.out or Path("reports") / spec.name, make_parent=args.out is None)
     out = prepare_folder(args.out or Path("reports") / spec.name)
     write_spec_copy(Path(args.spec), out / SPEC_COPY)
@@ -309,7 +317,12 @@ def _tune(args) -> int:
     from heavyarm.diagrams.experiment.output import check_folder
     from heavyarm.diagrams.experiment.tune import load_tune_spec, tune, write_tune_report
     _check_cluster_args(args)
+    from heavyarm.diagrams.experiment.scenario import dump_scenario
+    from heavyarm.diagrams.experiment.tune import scenario_of
     spec = load_tune_spec(args.spec)
+    scenarios = [scenario_of(spec, c, {}) for c in spec.training + spec.held_out]
+    longest = max(scenarios, key=lambda s: s.duration / s.time_step)
+    _check_study_memory(dump_scenario(longest), args.workers, spec.where)
     out = check_folder(args.out or Path("reports") / spec.name, make_parent=args.out is None)
     n_runs = len(spec.controllers) * (spec.trials * len(spec.training) + 2 * len(spec.held_out))
     print(f"tune {spec.name}: {len(spec.controllers)} controllers x {spec.trials} trials x {len(spec.training)} "

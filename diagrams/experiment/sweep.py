@@ -108,6 +108,7 @@ class Run:
     overrides: dict                          # dotted key -> value, the factors' values of this condition
     condition: int                           # index of the condition in the design
     scenario_yaml: str = field(repr=False)   # the whole scenario, as sent to the worker
+    samples: int = 0                         # logged samples per signal (duration / time_step): memory
 
 
 def _number(where, key, value, lo=-math.inf, hi=math.inf, integer=False):
@@ -293,8 +294,9 @@ def plan_runs(spec: SweepSpec) -> list[Run]:
             labelled = [(k, v, f"{spec.where}: condition {i}") for k, v in overrides.items()]
             scenario = load_scenario(base_path, overrides=labelled)
             text = dump_scenario(scenario)
+            samples = int(scenario.duration / scenario.time_step) + 2
             for c in spec.controllers:
-                runs.append(Run(run_id(text, c), c, rep, dict(cond), i, text))
+                runs.append(Run(run_id(text, c), c, rep, dict(cond), i, text, samples))
     return runs
 
 
@@ -426,6 +428,11 @@ def prepare_folder(out) -> Path:
     return out
 
 
+def default_workers() -> int:
+    """One worker per core this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def start_client(workers: int | None = None, scheduler: str | None = None):
     """A Dask client: on ``scheduler`` (tcp://HOST:PORT), or on a new LocalCluster of ``workers``
     single-threaded worker processes (default one per core) listening on 127.0.0.1 only, dashboard too.
@@ -437,7 +444,7 @@ def start_client(workers: int | None = None, scheduler: str | None = None):
     dask.config.set({"distributed.worker.daemon": False, "logging.distributed": "error"})
     if scheduler:
         return Client(scheduler, timeout="20s"), None
-    n = workers or (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    n = workers or default_workers()
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                            dashboard_address="127.0.0.1:0", silence_logs=40,
                            env={"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"})
