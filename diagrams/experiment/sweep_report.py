@@ -115,14 +115,21 @@ def write_sweep_report(spec, rows: list[dict], out: Path) -> Path:
             fig, ax = plt.subplots(figsize=(7, 4.2))
             finite = [r["rms_norm"] for r in rows if r["success"] and math.isfinite(r["rms_norm"])]
             top = max(finite) * 1.5 if finite else 1.0
-            for c in controllers:
-                mine = [r for r in rows if r["controller"] == c and isinstance(r.get(f"set.{key}"), (int, float))]
+            values = [r.get(f"set.{key}") for r in rows]
+            categories = sorted({v for v in values if isinstance(v, str)})
+            for k, c in enumerate(controllers):
+                mine = [r for r in rows if r["controller"] == c and r.get(f"set.{key}") is not None]
+                # A categorical factor (a boom model) is drawn at its category's index, the controllers
+                # side by side.
+                x = (lambda r: categories.index(r[f"set.{key}"]) + 0.12 * (k - (len(controllers) - 1) / 2)) if categories \
+                    else (lambda r: r[f"set.{key}"])
                 ok = [r for r in mine if r["success"]]
                 bad = [r for r in mine if not r["success"]]
-                line = ax.plot([r[f"set.{key}"] for r in ok], [r["rms_norm"] for r in ok], "o", ms=4, alpha=0.7,
-                               label=c)[0]
+                line = ax.plot([x(r) for r in ok], [r["rms_norm"] for r in ok], "o", ms=4, alpha=0.7, label=c)[0]
                 if bad:
-                    ax.plot([r[f"set.{key}"] for r in bad], [top] * len(bad), "x", color=line.get_color(), ms=7)
+                    ax.plot([x(r) for r in bad], [top] * len(bad), "x", color=line.get_color(), ms=7)
+            if categories:
+                ax.set_xticks(range(len(categories)), categories)
             ax.set_xlabel(key)
             ax.set_ylabel("RMS tracking error |e| [m]")
             if finite and max(finite) / max(min(finite), 1e-12) > 100:
