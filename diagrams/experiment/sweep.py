@@ -391,11 +391,13 @@ def write_table(path: Path, rows: list[dict]) -> None:
 
 def read_rows(path) -> list[dict]:
     """The rows of a results table (``[]`` if there is none)."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
-    path = Path(path)
-    if not path.is_file():
+    try:        # one open and one read: a table replaced meanwhile is read whole, old or new
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
         return []
-    return pq.read_table(path).to_pylist()
+    return pq.read_table(pa.BufferReader(data)).to_pylist()
 
 
 def row_of(run: Run, result_row: dict) -> dict:
