@@ -305,9 +305,9 @@ def _sweep(args) -> int:
           f"({done.cluster_start:.1f} s to start the cluster, {done.workers} workers)", file=sys.stderr)
     report = write_sweep_report(spec, done.rows, out)
     rows = [dict(r, rms_norm=rms_norm(r)) for r in done.rows]
-    print(f"{'rank':>4}  {'controller':<16}{'runs':>6}{'failed':>9}{'median |e| m':>14}{'p90 |e| m':>12}")
+    print(f"{'rank':>4}  {'controller':<16}{'runs':>6}{'raised':>8}{'failed':>9}{'median |e| m':>14}{'p90 |e| m':>12}")
     for t in ranking(rows, spec.controllers):
-        print(f"{t['rank']:>4}  {t['controller']:<16}{t['runs']:>6}{100 * t['failure_rate']:>8.1f}%"
+        print(f"{t['rank']:>4}  {t['controller']:<16}{t['runs']:>6}{t['raised']:>8}{100 * t['failure_rate']:>8.1f}%"
               f"{t['median']:>14.4g}{t['p90']:>12.4g}")
     print(f"wrote {out}/{RESULTS} and {report}/report.md")
     return EXIT_DIVERGED if any(not r["success"] for r in done.rows) else EXIT_OK

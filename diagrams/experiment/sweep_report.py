@@ -55,19 +55,23 @@ def reproduce_yaml(base: str, row: dict, duration: float | None) -> str:
 
 
 def ranking(rows: list[dict], controllers) -> list[dict]:
-    """Per controller: runs, failure rate, median, 90th percentile and worst RMS error of the finished
-    runs; ranked by failure rate, then 90th percentile (robust = rarely fails and is rarely bad)."""
+    """Per controller: runs, runs that raised, failure rate (of the runs that did not raise), median,
+    90th percentile and worst RMS error of the finished runs; ranked by failure rate, then 90th
+    percentile (robust = rarely fails and is rarely bad)."""
     table = []
     for c in controllers:
-        mine = [r for r in rows if r["controller"] == c]
+        everything = [r for r in rows if r["controller"] == c]
+        mine = [r for r in everything if not r.get("raised")]      # a run that raised says nothing of the law
         ok = np.array([r["rms_norm"] for r in mine if r["success"]])
         fail = sum(not r["success"] for r in mine) / len(mine) if mine else float("nan")
         stat = (lambda f: float(f(ok)) if ok.size else float("nan"))
-        table.append({"controller": c, "runs": len(mine), "failure_rate": fail,
+        table.append({"controller": c, "runs": len(everything), "raised": len(everything) - len(mine),
+                      "failure_rate": fail,
                       "median": stat(np.median), "p90": stat(lambda a: np.percentile(a, 90)), "worst": stat(np.max),
                       "chattering": float(np.median([r.get("m.chattering_index") or 0.0 for r in mine if r["success"]]))
                       if ok.size else float("nan")})
-    table.sort(key=lambda t: (t["failure_rate"], t["p90"] if math.isfinite(t["p90"]) else math.inf))
+    table.sort(key=lambda t: (t["failure_rate"] if math.isfinite(t["failure_rate"]) else math.inf,
+                              t["p90"] if math.isfinite(t["p90"]) else math.inf))
     for i, t in enumerate(table, 1):
         t["rank"] = i
     return table
@@ -150,13 +154,16 @@ def write_sweep_report(spec, rows: list[dict], out: Path) -> Path:
                  "Results table: `../results.parquet` (one row per run).", "",
                  "Factors: " + (", ".join(f"`{f.key}` ({_factor_text(f)})" for f in spec.factors) or "none"), "",
                  "## Robustness ranking", "",
-                 "Ranked by failure rate (a run fails when it diverges, leaves a joint range, saturates more than "
-                 "half the time or raises), then by the 90th percentile of the RMS tracking error "
-                 "|e| = sqrt(rms_x^2 + rms_y^2 + rms_z^2) over the finished runs.", "",
-                 "| rank | controller | runs | failure rate | median |e| [m] | p90 |e| [m] | worst |e| [m] | median chattering |",
-                 "|---:|---|---:|---:|---:|---:|---:|---:|"]
+                 "Ranked by failure rate (a run fails when it diverges: NaN, a joint out of its range, actuators "
+                 "saturated more than half the time, a Drake failure), then by the 90th percentile of the RMS "
+                 "tracking error |e| = sqrt(rms_x^2 + rms_y^2 + rms_z^2) over the finished runs. A run that "
+                 "raised (a scenario the model cannot build, a worker that died) is counted apart: it says "
+                 "nothing about the controller.", "",
+                 "| rank | controller | runs | raised | failure rate | median |e| [m] | p90 |e| [m] | worst |e| [m] | median chattering |",
+                 "|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
         for t in rank:
-            lines.append(f"| {t['rank']} | {t['controller']} | {t['runs']} | {100 * t['failure_rate']:.1f} % | "
+            lines.append(f"| {t['rank']} | {t['controller']} | {t['runs']} | {t['raised']} | "
+                         f"{_g(100 * t['failure_rate'])} % | "
                          f"{_g(t['median'])} | {_g(t['p90'])} | {_g(t['worst'])} | {_g(t['chattering'])} |")
         lines += ["", "## Distributions and sensitivity", ""]
         lines += [f"![{cap}](figures/{n})\n\n{cap}.\n" for n, cap in figs]

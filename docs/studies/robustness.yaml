@@ -8,7 +8,9 @@ description: >-
   friction from the paper's size to that of hydraulic seals (log-uniform), the disturbance f_dis from
   none to three times the paper's, and the boom rigid or flexible (half the conditions) with its steel
   from half to twice as stiff as 210 GPa (the stiffness only acts on a flexible boom).  The controllers
-  keep the nominal model throughout.
+  keep the nominal model throughout.  The flexible boom does not implement a link mass scale, so every
+  flexible condition here raises (recorded as such, counted apart in the ranking); the flexible boom is
+  studied on its own in reports/robustness_flexible/.
 base: paper
 controllers: [ipsmc, power, sign, computed_torque, impedance]
 duration: 10.0
