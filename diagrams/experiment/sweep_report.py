@@ -128,17 +128,19 @@ def write_sweep_report(spec, rows: list[dict], out: Path) -> Path:
                 x = (lambda r: categories.index(r[f"set.{key}"]) + 0.12 * (k - (len(controllers) - 1) / 2)) if categories \
                     else (lambda r: r[f"set.{key}"])
                 ok = [r for r in mine if r["success"]]
-                bad = [r for r in mine if not r["success"]]
+                bad = [r for r in mine if not r["success"] and not r.get("raised")]
                 line = ax.plot([x(r) for r in ok], [r["rms_norm"] for r in ok], "o", ms=4, alpha=0.7, label=c)[0]
                 if bad:
                     ax.plot([x(r) for r in bad], [top] * len(bad), "x", color=line.get_color(), ms=7)
             if categories:
                 ax.set_xticks(range(len(categories)), categories)
+            elif next(f for f in spec.factors if f.key == key).distribution == "log_uniform":
+                ax.set_xscale("log")
             ax.set_xlabel(key)
             ax.set_ylabel("RMS tracking error |e| [m]")
             if finite and max(finite) / max(min(finite), 1e-12) > 100:
                 ax.set_yscale("log")
-            ax.set_title(f"sensitivity to {key} (x: a failed run)", fontsize=10)
+            ax.set_title(f"sensitivity to {key} (x: a run that diverged; runs that raised left out)", fontsize=10)
             ax.legend(fontsize=8)
             fig.tight_layout()
             name = f"sensitivity_{key.replace('.', '_')}.png"
