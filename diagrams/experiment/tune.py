@@ -49,7 +49,9 @@ GAINS = {
 }
 TOP_KEYS = ("name", "description", "base", "controllers", "trials", "training", "held_out", "duration", "batch",
             "seed", "objective", "gains")
-OBJECTIVE = {"chattering_weight": 0.01, "saturation_weight": 0.1, "divergence_penalty": 1.0}
+OBJECTIVE = {"chattering_weight": 0.01, "saturation_weight": 0.1, "divergence_penalty": 10.0}
+# The penalty must exceed every finite J a controller can reach, or the search prefers a gain that
+# diverges to one that tracks badly: the laws at the paper's gains reach |e|_rms of about 2 m here.
 MAX_TRIALS = 10_000
 MAX_CONDITIONS = 1_000
 

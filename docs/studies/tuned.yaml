@@ -10,7 +10,7 @@ controllers: [ipsmc, power, sign, computed_torque, impedance]
 duration: 10.0
 trials: 6
 seed: 0
-objective: {chattering_weight: 0.01, saturation_weight: 0.1, divergence_penalty: 1.0}
+objective: {chattering_weight: 0.01, saturation_weight: 0.1, divergence_penalty: 10.0}
 training:
   - {plant.payload_weight: 4000.0}
   - {plant.payload_weight: 6000.0, plant.link_mass_scale: 1.2}
