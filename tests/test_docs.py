@@ -262,8 +262,6 @@ def test_every_public_function_and_class_has_a_docstring():
     assert not missing, f"{len(missing)} without a docstring: " + ", ".join(missing)
 
 
-@pytest.mark.xfail(strict=False, reason="entry points do not document Args/Returns yet "
-                                        "(issue 10 item 6); remove this mark once they do")
 def test_entry_points_document_args_and_returns():
     bad = undocumented_entry_points()
     assert not bad, "entry points without Args:/Returns: sections: " + ", ".join(bad)

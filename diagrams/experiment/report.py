@@ -651,7 +651,13 @@ def _ablation_md(out: Path) -> list[str]:
 def write_report(results: dict, scenario: Scenario, out: Path) -> None:
     """Writes every output into a temporary sibling of ``out`` and swaps it into place (see ``output``).
 
-    ``out`` must be new or an earlier heavyarm report (OutputError otherwise, before anything is written).
+    Args:
+        results: {controller: RunResult} of one scenario.
+        scenario: the scenario that ran (written as scenario.yaml).
+        out: the report folder: new or an earlier heavyarm report (OutputError otherwise, before anything
+            is written).
+    Returns:
+        None; ``out`` then holds report.md, report.html, figures/, metrics, series and playback.html.
     """
     out = Path(out)
     staging = Staging(out, make_parent=True)
