@@ -6,10 +6,8 @@ description: >-
   hypercube of the machine's departures from the controllers' model: the payload from 50 % light to
   50 % heavy (2000-6000 N against the 4000 N they believe), every link 20 % light to 20 % heavy, joint
   friction from the paper's size to that of hydraulic seals (log-uniform), the disturbance f_dis from
-  none to three times the paper's, and the boom rigid or flexible (half the conditions) with its steel
-  from half to twice as stiff as 210 GPa (the stiffness only acts on a flexible boom).  The controllers
-  keep the nominal model throughout.  The flexible boom does not implement a link mass scale, so every
-  flexible condition here raises (recorded as such, counted apart in the ranking); the flexible boom is
+  none to three times the paper's, on the rigid arm.  The controllers keep the nominal model
+  throughout.  The flexible boom (whose links are its own, so a link mass scale does not apply) is
   studied on its own in reports/robustness_flexible/.
 base: paper
 controllers: [ipsmc, power, sign, computed_torque, impedance]
@@ -24,5 +22,3 @@ factors:
   plant.f_v: {distribution: log_uniform, low: 0.1, high: 1000.0}
   plant.f_s: {distribution: log_uniform, low: 0.5, high: 1000.0}
   disturbance.scale: {distribution: uniform, low: 0.0, high: 3.0}
-  plant.boom.model: {values: [rigid, flexible]}
-  plant.boom.youngs_modulus: {distribution: log_uniform, low: 1.05e11, high: 4.2e11}

@@ -1,0 +1,12 @@
+# sweep run 5ec3ca4c3fc5ce80 (ipsmc): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 3.504 s
+# heavyarm run <this file> --controller ipsmc
+base: paper
+disturbance:
+  scale: 1.2768700359037068
+plant:
+  f_s: 288.0225420660125
+  f_v: 121.0456729423458
+  link_mass_scale: 0.9824643492852481
+  payload_weight: 3646.5916067793173
+duration: 10.0
+seed: 0

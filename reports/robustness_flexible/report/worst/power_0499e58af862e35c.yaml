@@ -1,0 +1,13 @@
+# sweep run 0499e58af862e35c (power): q1_lift rests on its lower stop, where the plan does not go, for 0.2 s at t = 8.157 s
+# heavyarm run <this file> --controller power
+base: paper_flexible
+disturbance:
+  scale: 2.8930262826843176
+plant:
+  boom:
+    youngs_modulus: 404775645619.89655
+  f_s: 89.19680561482396
+  f_v: 825.8694408242867
+  payload_weight: 3582.6433558759427
+duration: 10.0
+seed: 0

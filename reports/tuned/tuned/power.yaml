@@ -1,0 +1,10 @@
+# power tuned by `heavyarm tune` (6 trials, objective in report.md)
+# heavyarm run <this file> --controller power
+base: paper
+sliding_mode:
+  Lambda: 0.0001
+  laws:
+    eps: 35.0
+    power_alpha: 0.5
+force:
+  K_fp: 0.5
