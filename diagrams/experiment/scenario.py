@@ -230,22 +230,29 @@ def _bounded_copy(x, budget: list, where: str):
     return x
 
 
-def _read(path: Path) -> str:
-    """The text of a scenario file, or a one-line ScenarioError (missing, a folder, not UTF-8, empty)."""
+def read_text_file(path, what: str, max_bytes: int) -> str:
+    """The UTF-8 text of a user's YAML file (a scenario, a sweep or tuning spec), or a one-line
+    ScenarioError naming it: missing, a folder, unreadable, over ``max_bytes``, not UTF-8."""
+    path = Path(path)
     try:
         if path.is_dir():
-            raise ScenarioError(f"{path}: is a folder, not a scenario file")
+            raise ScenarioError(f"{path}: is a folder, not a {what} file")
         if not path.exists():
             raise ScenarioError(f"{path}: no such file")
         data = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ScenarioError(f"{path}: {len(data)} bytes: too large for a scenario (at most {MAX_FILE_BYTES})")
+    if len(data) > max_bytes:
+        raise ScenarioError(f"{path}: {len(data)} bytes: too large for a {what} (at most {max_bytes})")
     try:
-        text = data.decode("utf-8")
+        return data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+
+
+def _read(path: Path) -> str:
+    """The text of a scenario file, or a one-line ScenarioError (missing, a folder, not UTF-8, empty)."""
+    text = read_text_file(path, "scenario", MAX_FILE_BYTES)
     if not text.strip():
         raise ScenarioError(f"{path}: empty file (a scenario needs at least `base: paper` or a name)")
     return text

@@ -33,7 +33,7 @@ from statistics import NormalDist
 import numpy as np
 
 from heavyarm.diagrams.experiment.output import MARKER, TMP_TAG, check_folder, is_report
-from heavyarm.diagrams.experiment.scenario import (BOUNDS, ScenarioError, Scenario, dump_scenario, load_scenario,
+from heavyarm.diagrams.experiment.scenario import (BOUNDS, read_text_file, ScenarioError, Scenario, dump_scenario, load_scenario,
                                                    parse_yaml, resolve)
 
 RESULTS = "results.parquet"
@@ -231,22 +231,8 @@ def spec_from_raw(raw, where: str) -> SweepSpec:
 
 def load_spec(path) -> SweepSpec:
     """Reads and validates a sweep spec file (ScenarioError, one line, on anything wrong)."""
-    path = Path(path)
     where = str(path)
-    try:
-        data = path.read_bytes()
-    except IsADirectoryError:
-        raise ScenarioError(f"{where}: is a folder, not a sweep spec") from None
-    except FileNotFoundError:
-        raise ScenarioError(f"{where}: no such file") from None
-    except OSError as exc:
-        raise ScenarioError(f"{where}: cannot read: {exc.strerror or exc}") from None
-    if len(data) > SPEC_BYTES:
-        raise ScenarioError(f"{where}: {len(data)} bytes: too large for a sweep spec (at most {SPEC_BYTES})")
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{where}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    text = read_text_file(path, "sweep spec", SPEC_BYTES)
     return spec_from_raw(parse_yaml(text, where), where)
 
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from heavyarm.diagrams.experiment.output import report_folder
-from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, load_scenario, parse_yaml, resolve
+from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, read_text_file, load_scenario, parse_yaml, resolve
 from heavyarm.diagrams.experiment.sweep import (SPEC_BYTES, _number, run_id, run_row, spec_head, start_client,
                                                 table_of)
 from heavyarm.diagrams.experiment.sweep_report import nested, rms_norm
@@ -129,19 +129,7 @@ def tune_spec_from_raw(raw, where: str) -> TuneSpec:
 
 def load_tune_spec(path) -> TuneSpec:
     """Reads and validates a tuning spec file."""
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if len(data) > SPEC_BYTES:
-        raise ScenarioError(f"{path}: too large for a tuning spec (at most {SPEC_BYTES} bytes)")
-    try:
-        text = data.decode()
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: not UTF-8 text") from None
+    text = read_text_file(path, "tuning spec", SPEC_BYTES)
     return tune_spec_from_raw(parse_yaml(text, str(path)), str(path))
 
 
