@@ -284,3 +284,18 @@ def test_sweep_on_an_existing_cluster_started_with_the_dask_cli(tmp_path):
         for proc in reversed(started):
             os.killpg(proc.pid, signal.SIGTERM)
             proc.wait(timeout=30)
+
+
+def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
+    """``heavyarm bench``'s sweep section (issue 14 item 6) runs the same runs serially and on real
+    LocalClusters of 1 and 2 workers; its speed-up and runs per minute come from those wall times
+    (a speed-up inverted, or taken from the wrong pair, would not match)."""
+    from heavyarm.diagrams.experiment.bench import _sweep_md, sweep_throughput
+    s = sweep_throughput(n_runs=2, duration=0.05)
+    w = s["workers"]
+    assert set(w) == {1, 2} and all(w[n]["wall"] > 0 for n in w)
+    assert s["speedup"][2] == pytest.approx(w[1]["wall"] / w[2]["wall"])
+    assert s["runs_per_minute"][2] == pytest.approx(60 * 2 / w[2]["wall"])
+    assert s["overhead_per_run"] == pytest.approx((w[1]["wall"] - s["serial"]) / 2)
+    text = "\n".join(_sweep_md(json.loads(json.dumps(s))))       # as read back from benchmark.json
+    assert f"**{w[1]['wall'] / w[2]['wall']:.2f}x**" in text

@@ -227,7 +227,7 @@ def _bench(args) -> int:
         check_benchmark_folder(out)      # before the work: never over a file heavyarm did not write
     else:
         out.mkdir()
-    result = run_benchmark(repeat=args.repeat, compare_wall=not args.no_compare)
+    result = run_benchmark(repeat=args.repeat, compare_wall=not args.no_compare, sweep=not args.no_sweep)
     write_benchmark(result, out)
     print(benchmark_md(result))
     print(f"wrote {out}/benchmark.md and benchmark.json")
@@ -392,6 +392,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--repeat", type=int, default=3, help=f"{REPEAT_RANGE[0]} to {REPEAT_RANGE[1]} (default 3)")
     b.add_argument("--out", default="reports")
     b.add_argument("--no-compare", action="store_true", help="skip timing a whole `compare paper`")
+    b.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput on 1 and 2 Dask workers")
     b.set_defaults(func=_bench)
     sw = sub.add_parser("sweep", help="a robustness sweep on Dask: runs, a Parquet table, a report (resumable)",
                         epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)

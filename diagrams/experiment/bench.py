@@ -78,12 +78,13 @@ def machine() -> dict:
 
 
 def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CONTROLLERS, progress=True,
-                  compare_wall: bool = True) -> dict:
+                  compare_wall: bool = True, sweep: bool = True) -> dict:
     """Every controller's real-time factor, each run paired with an anchor run (module docstring).
 
     Args:
         repeat: pairs per controller; scenario_name: the scenario; controllers: which to time;
-        progress: print a line per pair; compare_wall: also time a whole ``compare``.
+        progress: print a line per pair; compare_wall: also time a whole ``compare``; sweep: also
+        time the same sweep on 1 and 2 Dask workers (``sweep_throughput``).
     Returns:
         The benchmark as plain data (``benchmark_md`` renders it).
     """
@@ -121,7 +122,28 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "compare", scenario_name, "--out",
                             str(Path(tmp) / "report")], capture_output=True)    # exit 3 (a divergence) is timed too
             result["compare_wall_s"] = time.perf_counter() - start
+    if sweep:
+        if progress:
+            print(f"  sweep throughput: {SWEEP_RUNS} runs of {SWEEP_DURATION:g} s, serially, then on 1 and 2 "
+                  "Dask workers", flush=True)
+        result["sweep"] = sweep_throughput()
     return result
+
+
+SWEEP_RUNS, SWEEP_DURATION = 20, 2.0    # the scaling sweep: 20 noise seeds of `paper`, 2 s each (ipsmc)
+SWEEP_TARGET = 1.7                      # 2 workers against 1, on this 2-core machine (issue 14)
+
+
+def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION) -> dict:
+    """The same sweep serially in this process and on a LocalCluster of 1 and of 2 single-threaded
+    workers (``sweep.measure_scaling``): wall times, runs per minute, the 2-against-1 speed-up and
+    the cluster's overhead per run (1-worker wall minus serial wall, over the runs)."""
+    from heavyarm.diagrams.experiment.sweep import measure_scaling
+    m = measure_scaling(n_runs=n_runs, duration=duration, workers=(1, 2))
+    m["runs_per_minute"] = {n: 60.0 * n_runs / w["wall"] for n, w in m["workers"].items()}
+    m["runs_per_minute"]["serial"] = 60.0 * n_runs / m["serial"]
+    m["load_after"] = os.getloadavg()[0]
+    return m
 
 
 def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12) -> list[dict]:
@@ -194,6 +216,8 @@ def benchmark_md(r: dict) -> str:
             lines.append(f"| compare wall time < 60 s | {r['compare_wall_s']:.1f} s | "
                          f"{'yes' if r['compare_wall_s'] < 60 else 'no'} |")
         lines.append("")
+    if r.get("sweep"):
+        lines += _sweep_md(r["sweep"])
     if r.get("profile_ipsmc"):
         lines += ["## Where ipsmc's step goes (cProfile, 3 s of the fast diagram)", "",
                   "`AdvanceTo`'s own time is Drake's C++ (the SAP step, the C++ systems, logging) plus the "
@@ -209,3 +233,25 @@ def benchmark_md(r: dict) -> str:
                          f"{p['cumulative_us_per_step']:.1f} |")
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def _sweep_md(s: dict) -> list[str]:
+    """The sweep-throughput section of the benchmark (``sweep_throughput``)."""
+    w = {int(k): v for k, v in s["workers"].items()}     # JSON turns the worker counts into strings
+    rpm = {str(k): v for k, v in s["runs_per_minute"].items()}
+    speedup = w[1]["wall"] / w[2]["wall"]
+    lines = ["## Sweep throughput (Dask, issue 14)", "",
+             f"The same sweep, {s['n_runs']} noise seeds of `paper` with ipsmc, {s['duration']:g} s each: serially "
+             "in the benchmark's process (after one warm-up run), then through `heavyarm sweep`'s machinery on a "
+             "`LocalCluster` of 1 and of 2 single-threaded worker processes (cluster start excluded; each "
+             "worker's first run pays its import of Drake). Load average before and after: "
+             f"{s['load_before']:.2f} / {s.get('load_after', float('nan')):.2f}.", "",
+             "| | wall [s] | runs per minute | mean run wall [s] | cluster start [s] |", "|---|---|---|---|---|",
+             f"| serial | {s['serial']:.1f} | {rpm['serial']:.1f} | {s['serial'] / s['n_runs']:.2f} | - |"]
+    for n in sorted(w):
+        lines.append(f"| {n} worker{'s' if n > 1 else ''} | {w[n]['wall']:.1f} | {rpm[str(n)]:.1f} | "
+                     f"{w[n]['mean_run_wall']:.2f} | {w[n]['start']:.1f} |")
+    lines += ["", f"2 workers against 1: **{speedup:.2f}x** (target >= {SWEEP_TARGET:g}: "
+              f"{'met' if speedup >= SWEEP_TARGET else 'not met'}); the cluster's overhead per run "
+              f"(1-worker wall minus serial, over the runs): {1e3 * s['overhead_per_run']:.0f} ms.", ""]
+    return lines
