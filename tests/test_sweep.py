@@ -299,3 +299,15 @@ def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
     assert s["overhead_per_run"] == pytest.approx((w[1]["wall"] - s["serial"]) / 2)
     text = "\n".join(_sweep_md(json.loads(json.dumps(s))))       # as read back from benchmark.json
     assert f"**{w[1]['wall'] / w[2]['wall']:.2f}x**" in text
+
+
+def test_tune_report_says_when_no_trial_of_a_controller_kept_its_training_runs():
+    """A controller whose every trial failed a training run is named as having no tuned best; one
+    with a single clean trial is not (a count of failures instead of trials, or "any" for "every",
+    would name the wrong one)."""
+    from heavyarm.diagrams.experiment.tune import failure_summary
+    trials = [{"controller": "ipsmc", "failed_runs": 1}, {"controller": "ipsmc", "failed_runs": 2},
+              {"controller": "impedance", "failed_runs": 1}, {"controller": "impedance", "failed_runs": 0}]
+    text = "\n".join(failure_summary(trials, 2))
+    assert "| ipsmc | 2 of 2 | 1 of 2 |" in text and "| impedance | 1 of 2 | 0 of 2 |" in text
+    assert "No trial of ipsmc kept" in text and "impedance kept" not in text

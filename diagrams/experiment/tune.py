@@ -243,6 +243,27 @@ def _g(x) -> str:
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.4g}"
 
 
+def failure_summary(trials: list[dict], n_training: int) -> list[str]:
+    """The report's lines on failed training runs: per controller, how many trials had one. A
+    controller whose every trial failed has no "tuned best" in the searched box: its tuned gains
+    are only the least bad failing ones, and the report says so rather than rank them."""
+    by = {}
+    for t in trials:
+        n, k = by.get(t["controller"], (0, 0))
+        by[t["controller"]] = (n + 1, k + (t["failed_runs"] > 0))
+    lines = ["## Failed training runs", "", "| controller | trials with a failed training run | failed runs, "
+             "fewest in a trial |", "|---|---:|---:|"]
+    for c, (n, k) in by.items():
+        fewest = min(t["failed_runs"] for t in trials if t["controller"] == c)
+        lines.append(f"| {c} | {k} of {n} | {fewest} of {n_training} |")
+    never = [c for c, (n, k) in by.items() if k == n]
+    if never:
+        lines += ["", f"No trial of {', '.join(never)} kept every training run: no gain in the searched box "
+                  "survives the training conditions, so these controllers have no tuned best here, and "
+                  "their \"tuned\" gains are the least bad failing trial's."]
+    return lines + [""]
+
+
 def write_tune_report(spec: TuneSpec, result: dict, out) -> Path:
     """Writes report.md, trials.parquet and tuned/<controller>.yaml into ``out`` (atomically)."""
     import io
@@ -274,7 +295,7 @@ def write_tune_report(spec: TuneSpec, result: dict, out) -> Path:
             lines.append(f"| {c} | {_g(r['train_base'])} | {_g(r['train_tuned'])} | {_g(r['held_base'])} | "
                          f"{_g(r['held_tuned'])} | {r['held_failures_base']} / {r['held_failures_tuned']} | "
                          f"[tuned/{c}.yaml](tuned/{c}.yaml) |")
-        lines += ["", "## Base against tuned gains", ""]
+        lines += ["", *failure_summary(result["trials"], len(spec.training)), "## Base against tuned gains", ""]
         for c, r in ranked:
             lines += [f"### {c}", "", "| gain | base | tuned | searched |", "|---|---:|---:|---|"]
             for k, v in r["tuned_gains"].items():
