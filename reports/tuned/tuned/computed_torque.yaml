@@ -1,5 +1,5 @@
-# computed_torque tuned by `heavyarm tune` (6 trials, objective in report.md)
+# computed_torque tuned by `heavyarm tune` (20 trials, objective in report.md)
 # heavyarm run <this file> --controller computed_torque
 base: paper
 baselines:
-  omega_n: 26.938830192854105
+  omega_n: 98.53225302129323

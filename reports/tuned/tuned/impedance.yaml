@@ -1,9 +1,9 @@
-# impedance tuned by `heavyarm tune` (6 trials, objective in report.md)
+# impedance tuned by `heavyarm tune` (20 trials, objective in report.md)
 # heavyarm run <this file> --controller impedance
 base: paper
 baselines:
-  omega_n: 84.59126528049376
+  omega_n: 78.02888696690239
 impedance:
-  M_d: 584.6326121643414
-  B_d: 383221.68504927825
-  K_d: 237802.44211923762
+  M_d: 6635.57393794428
+  B_d: 83857.17262180276
+  K_d: 3652414.726532741

@@ -1,13 +1,13 @@
-# ipsmc tuned by `heavyarm tune` (6 trials, objective in report.md)
+# ipsmc tuned by `heavyarm tune` (20 trials, objective in report.md)
 # heavyarm run <this file> --controller ipsmc
 base: paper
 sliding_mode:
-  Lambda: 0.0001
+  Lambda: 0.10415575290066857
   laws:
-    eps: 35.0
-    k1: 5.0
-    k2: 5.0
-    mu: 0.01
-    phi: 0.1
+    eps: 150.0275022709908
+    k1: 8.703725359014523
+    k2: 37.155316802289875
+    mu: 0.20852220514409747
+    phi: 0.1486363352010984
 force:
-  K_fp: 0.5
+  K_fp: 0.5665409484340397

@@ -1,10 +1,10 @@
-# power tuned by `heavyarm tune` (6 trials, objective in report.md)
+# power tuned by `heavyarm tune` (20 trials, objective in report.md)
 # heavyarm run <this file> --controller power
 base: paper
 sliding_mode:
-  Lambda: 0.0001
+  Lambda: 0.0008256238551817397
   laws:
-    eps: 35.0
-    power_alpha: 0.5
+    eps: 65.97023504970086
+    power_alpha: 0.6886163264207663
 force:
-  K_fp: 0.5
+  K_fp: 0.8296997648128437
