@@ -133,3 +133,50 @@ def test_live_play_server_answers_and_renders(browser):
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+
+
+def green_pixels(png: bytes) -> int:
+    """Pixels of the contact force arrow's green (ContactVisualizer's rgba 0 0.8 0), lit: the background is grey."""
+    from PIL import Image
+    a = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    r, g, b = a[..., 0], a[..., 1], a[..., 2]
+    return int(((g > 90) & (r < 0.5 * g) & (b < 0.5 * g)).sum())
+
+
+def test_playback_shows_the_logged_contact_force_and_the_bed(browser, short_results, tmp_path):
+    """The static recording of a contact run: the bed beside each arm, and an arrow per run that is hidden
+    before the load touches, and in contact is visible with its shaft |F_contact| / NEWTONS_PER_METER long
+    and pointing along F_contact; on screen the green appears only with the force."""
+    from heavyarm.diagrams.experiment.playback import NEWTONS_PER_METER, write_static_html
+    from synthetic_contact import Bed, add_contact
+    _, results = short_results
+    import dataclasses
+    results = {n: add_contact(dataclasses.replace(r, signals=dict(r.signals), columns=dict(r.columns),
+                                                  units=dict(r.units)), friction=0.1) for n, r in results.items()}
+    path = tmp_path / "playback.html"
+    write_static_html(results, path, bed=Bed)
+    page = browser.new_page()
+    page.goto(path.as_uri())
+    check_meshcat_page(page)
+    assert set(page.evaluate("Object.keys(viewer.scene_tree.find(['bed']).children)")) == {"0", "1"}
+    page.evaluate("viewer.animator.pause()")
+    state = ("(() => { const n = viewer.scene_tree.find(['contact_force', 'ipsmc']).object;"
+             " const s = viewer.scene_tree.find(['contact_force', 'ipsmc', 'shaft']).object;"
+             " const q = n.quaternion;"     # the arrow's +z in the world: the third column of R(q)
+             " return [n.visible, s.scale.z, 2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x),"
+             " 1 - 2 * (q.x * q.x + q.y * q.y), n.position.z]; })()")
+    page.evaluate("viewer.animator.seek(0.1)")
+    page.wait_for_timeout(300)
+    before = page.evaluate(state)
+    dark = green_pixels(page.screenshot())
+    page.evaluate("viewer.animator.seek(0.8)")
+    page.wait_for_timeout(300)
+    during = page.evaluate(state)
+    lit = green_pixels(page.screenshot())
+    F = results["ipsmc"]["F_contact"][np.searchsorted(results["ipsmc"].t, 0.8)]
+    assert before[0] is False and during[0] is True
+    assert during[1] == pytest.approx(np.linalg.norm(F) / NEWTONS_PER_METER, rel=0.01)
+    assert during[2:5] == pytest.approx(list(F / np.linalg.norm(F)), abs=0.01)
+    assert during[5] == pytest.approx(Bed.height, abs=1e-6)        # drawn from the bed's surface
+    assert lit > 50 and dark < 0.1 * lit, (dark, lit)
+    page.close()

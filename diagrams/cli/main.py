@@ -185,6 +185,7 @@ def _run(args) -> int:
 def _play(args) -> int:
     import time
     from heavyarm.diagrams.experiment.output import check_file
+    from heavyarm.diagrams.experiment.place_report import bed_of
     from heavyarm.diagrams.experiment.playback import record, write_static_html
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     _bounded("--fps", args.fps, *FPS_RANGE, "frames per second")
@@ -195,13 +196,13 @@ def _play(args) -> int:
     results, progress = _simulate_all(scenario, controllers, _where(args))
     if html:
         progress.say("  writing the playback ...")
-        size = write_static_html(results, html, args.fps)
+        size = write_static_html(results, html, args.fps, bed_of(scenario))
         print(f"wrote {html} ({size / 1e6:.2f} MB, {args.fps:g} frames per second)")
         return _report_diverged(results)
     from pydrake.geometry import StartMeshcat
     progress.say("  recording the playback ...")
     meshcat = StartMeshcat()
-    record(meshcat, results, args.fps)
+    record(meshcat, results, args.fps, bed_of(scenario))
     print(f"Meshcat: {meshcat.web_url()}  (the run plays in Open Controls > Animations; Ctrl-C stops)", flush=True)
     try:
         if args.serve_seconds is not None:

@@ -12,8 +12,9 @@ import logging
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Rgba, StartMeshcat
-from pydrake.math import RigidTransform
+from pydrake.geometry import (Cylinder, Meshcat, MeshcatCone, MeshcatVisualizer, MeshcatVisualizerParams, Rgba,
+                              StartMeshcat)
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
@@ -78,8 +79,10 @@ def _scene(controllers, flexible=()):
     return builder, plant, scene_graph, models
 
 
-def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
-    """Loads the arms and lines into ``meshcat`` and publishes the replay as its recording."""
+def record(meshcat: Meshcat, results: dict, fps: float = FPS, bed=None) -> None:
+    """Loads the arms and lines into ``meshcat`` and publishes the replay as its recording; with ``bed``
+    (a contact scenario's bed config) a bed beside each arm, and for runs that logged ``F_contact`` the
+    bed's force on the load as an arrow."""
     controllers = list(results)
     flexible = [c for c, r in results.items() if "plant_state" in r.signals]
     builder, plant, scene_graph, models = _scene(controllers, flexible)
@@ -106,8 +109,20 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
     t = first.t
     frames = np.arange(0.0, t[-1] + 1e-9, 1.0 / fps)
     index = np.minimum(np.searchsorted(t, frames - 1e-9), len(t) - 1)
+    if bed is not None:
+        _add_beds(meshcat, len(controllers), bed)
+    arrows = _add_contact_arrows(meshcat, results)
+    arrow_frames = {name: contact_arrow_frames(results[name]["F_contact"]) for _, name, _ in arrows}
     meshcat.StartRecording(frames_per_second=fps, set_visualizations_while_recording=False)
     for k, tf in zip(index, frames):
+        for i, name, path in arrows:    # at the tool's xy on the bed's surface (or at the tool without a bed)
+            r = results[name]
+            kk = min(k, len(r.t) - 1)
+            origin = r.tool_position()[kk] + np.array([SPACING * i, 0.0, 0.0])
+            if bed is not None:
+                origin[2] = bed.height
+            R, L, vis = arrow_frames[name]
+            _set_contact_arrow(meshcat, path, origin, R[kk], L[kk], vis[kk], float(tf))
         for js, model, (name, r) in zip(joints, models, results.items()):
             if name in flexible:        # every position of the bent boom, its bending drawn BEND_SCALE x
                 x = r["plant_state"][min(k, len(r["plant_state"]) - 1)]
@@ -123,6 +138,72 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS) -> None:
     meshcat.PublishRecording()
 
 
+# The contact force arrow (issue 13): the bed's logged force on the load, F_contact, drawn as Drake's
+# ContactVisualizer draws a point contact force (a shaft and a cone, its length proportional to the force).
+# ContactVisualizer itself is captured by a Meshcat recording, but it draws the ContactResults of a plant
+# that steps, and the replay does not step: it would show the contact of a plant dropped onto the bed
+# with no actuation, not the force the run logged.  So the arrow is set frame by frame from the log.
+CONTACT_PATH = "/contact_force"
+NEWTONS_PER_METER = 1000.0      # arrow length: 1 m per kN (the 2 kN set point is 2 m, beside a 20 m boom)
+ARROW_RADIUS = 0.1              # m
+HEAD = (0.6, 0.25)              # m, cone height and radius
+ARROW_COLOR = Rgba(0.0, 0.8, 0.0, 1.0)   # ContactVisualizer's point-contact green
+ARROW_THRESHOLD = 1.0           # N: below it no arrow (ContactVisualizer's force_threshold, as the metrics' touch)
+
+
+def contact_arrow_frames(F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rotations R_WA (n, 3, 3) taking the arrow's +z to F's direction, shaft lengths L = |F| /
+    NEWTONS_PER_METER (n,), visible (n,)) for the forces F (n, 3) [N]."""
+    F = np.asarray(F, float)
+    norm = np.linalg.norm(F, axis=1)
+    visible = norm > ARROW_THRESHOLD
+    R = np.repeat(np.eye(3)[None], len(F), axis=0)
+    for k in np.flatnonzero(visible):
+        R[k] = RotationMatrix.MakeFromOneVector(F[k] / norm[k], 2).matrix()
+    return R, norm / NEWTONS_PER_METER, visible
+
+
+BED_THICKNESS = 0.2     # m, drawn (the contact is with its top face only)
+BED_COLOR = Rgba(0.45, 0.33, 0.2, 1.0)
+
+
+def _add_beds(meshcat: Meshcat, n: int, bed) -> None:
+    """The bed (``center_x``, ``center_y``, ``height`` of its top, ``size_x``, ``size_y``) beside each of
+    the ``n`` arms, SPACING apart as the arms are."""
+    from pydrake.geometry import Box
+    for i in range(n):
+        path = f"/bed/{i}"
+        meshcat.SetObject(path, Box(bed.size_x, bed.size_y, BED_THICKNESS), BED_COLOR)
+        meshcat.SetTransform(path, RigidTransform([bed.center_x + SPACING * i, bed.center_y,
+                                                   bed.height - BED_THICKNESS / 2]))
+
+
+def _add_contact_arrows(meshcat: Meshcat, results: dict) -> list:
+    """One arrow object per run that logged ``F_contact``; returns [(index, name, path)]."""
+    arrows = []
+    for i, (name, r) in enumerate(results.items()):
+        if "F_contact" not in r.signals:
+            continue
+        path = f"{CONTACT_PATH}/{name}"
+        meshcat.SetObject(f"{path}/shaft", Cylinder(ARROW_RADIUS, 1.0), ARROW_COLOR)
+        meshcat.SetObject(f"{path}/head", MeshcatCone(HEAD[0], HEAD[1], HEAD[1]), ARROW_COLOR)
+        meshcat.SetProperty(path, "visible", False)
+        arrows.append((i, name, path))
+    return arrows
+
+
+def _set_contact_arrow(meshcat: Meshcat, path: str, origin, R, length: float, visible: bool, time: float) -> None:
+    """The arrow at ``origin`` [m] along R's z, ``length`` [m] of shaft, in the recording at ``time``."""
+    meshcat.SetProperty(path, "visible", bool(visible), time)
+    if not visible:
+        return
+    meshcat.SetTransform(path, RigidTransform(RotationMatrix(R), origin), time)
+    meshcat.SetTransform(f"{path}/shaft", RigidTransform([0.0, 0.0, length / 2]), time)
+    meshcat.SetProperty(f"{path}/shaft", "scale", [1.0, 1.0, max(length, 1e-6)], time)
+    meshcat.SetTransform(f"{path}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, length + HEAD[0]]),
+                         time)
+
+
 def _exaggerated(plant, model, q) -> np.ndarray:
     """The flexible arm's positions ``q`` (the model instance's own order) with its bending angles
     (the ``bend*`` joints) times BEND_SCALE."""
@@ -135,7 +216,7 @@ def _exaggerated(plant, model, q) -> np.ndarray:
     return q
 
 
-def write_static_html(results: dict, path: Path, fps: float = FPS) -> int:
+def write_static_html(results: dict, path: Path, fps: float = FPS, bed=None) -> int:
     """Writes a self-contained recording (Meshcat.StaticHtml) to ``path`` atomically; returns its size."""
     drake_log = logging.getLogger("drake")
     level = drake_log.level
@@ -145,7 +226,7 @@ def write_static_html(results: dict, path: Path, fps: float = FPS) -> int:
     finally:
         drake_log.setLevel(level)
     try:
-        record(meshcat, results, fps)
+        record(meshcat, results, fps, bed)
         html = meshcat.StaticHtml()
     finally:
         meshcat.Delete()

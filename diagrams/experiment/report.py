@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from heavyarm.diagrams.experiment import place_report
 from heavyarm.diagrams.experiment.metrics import AFTER, AXES, HF_CUTOFF, Metrics, compute_metrics, improvement
 from heavyarm.diagrams.experiment.output import Staging
 from heavyarm.diagrams.experiment.playback import BEND_SCALE, COLOR_NAMES, FPS, color_of, write_static_html
@@ -648,6 +649,32 @@ def _ablation_md(out: Path) -> list[str]:
         _md_table(["step", "reading"] + [f"{c} Y RMS / TV" for c in shown], table), ""]
 
 
+def _paper_results_md(results: dict, scenario: Scenario, metrics: dict, out: Path, diverged: list) -> list[str]:
+    """The results of a paper scenario: the tracking table, the paper's claims, bound (40), the residual
+    vibration and the ablation beside the report."""
+    claims, words = claims_table(metrics)
+    first = results[next(iter(results))]
+    step = float(np.max(np.linalg.norm(np.diff(first["x_r"][:, :3], axis=0), axis=1))) if len(first.t) > 1 else 0.0
+    md = ["## Results", "", _md_table(HEAD, _headline(metrics)), "",
+           "Definitions: RMS and maximum of the error over the run and after 4 s (the regime the paper "
+           f"discusses); 'HF share' is the mean over the six actuators of the share of signal power above "
+           f"{HF_CUTOFF:g} Hz (linearly detrended, t >= 1 s); 'TV' the summed total variation per second of the "
+           "actuator forces (N/s and N m/s); improvement of A over B = 100 (RMS_B - RMS_A) / RMS_B.", ""]
+    if diverged:
+        md += ["## Runs that diverged", ""] + diverged + [""]
+    md += ["## The paper's claims beside the simulation", "",
+           _md_table(["paper's claim", "measured (ipsmc)", "against sign and power (RMS after 4 s)", "verdict"],
+                     claims), "",
+           f"No percentage is given when both errors are below {1e3 * ERROR_FLOOR:g} mm: that is 1/100 of the "
+           "smallest error the paper reports (Z within 1 cm), and a ranking below it would rest on differences far "
+           f"smaller than one step of the sampled plan (the tool moves up to {1e3 * step:.3g} mm per "
+           f"{scenario.time_step * 1e3:g} ms step here) and than anything the paper's experiment could resolve; "
+           "so the report does not turn them into percentages.", ""]
+    md += words + [""]
+    md += _lyapunov_md(results) + _vibration_md(metrics) + _ablation_md(out)
+    return md
+
+
 def write_report(results: dict, scenario: Scenario, out: Path) -> None:
     """Writes every output into a temporary sibling of ``out`` and swaps it into place (see ``output``).
 
@@ -680,12 +707,15 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                                 late.max if late else nan, m.chattering_index,
                                 m.force_error.rms_norm if m.force_error else nan, m.saturation_share])
         (tmp / "scenario.yaml").write_text(dump_scenario(scenario))
-        figs = _figures(results, scenario, tmp / "figures")
-        playback_size = write_static_html(results, tmp / "playback.html", FPS)
-        claims, words = claims_table(metrics)
+        place = place_report.is_contact_run(results)
+        if place:
+            cms = place_report.all_contact_metrics(results)
+            place_report.write_metrics(cms, tmp)
+        figs = (place_report.figures(results, tmp / "figures") if place else []) + _figures(results, scenario,
+                                                                                           tmp / "figures")
+        playback_size = write_static_html(results, tmp / "playback.html", FPS, place_report.bed_of(scenario))
         diverged = [f"- **{n}** diverged: {m.message}." for n, m in metrics.items() if not m.success]
         first = results[next(iter(results))]
-        step = float(np.max(np.linalg.norm(np.diff(first["x_r"][:, :3], axis=0), axis=1))) if len(first.t) > 1 else 0.0
         md = [f"# heavyarm: {scenario.name}", "", scenario.description.strip(), "",
               _provenance_line(provenance()), "",
               f"Simulated {first.t[-1]:.2f} s on a discrete MultibodyPlant (time step "
@@ -693,23 +723,13 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
               f"({scenario.seed}). Errors are x_r - x_e of the tool point (frame T) against the planned reference.", "",
               _colors_line(results), ""]
         md += _controllers_md(scenario, results, out) + _parameters_md(scenario) + _plan_md(results)
-        md += ["## Results", "", _md_table(HEAD, _headline(metrics)), "",
-               "Definitions: RMS and maximum of the error over the run and after 4 s (the regime the paper "
-               f"discusses); 'HF share' is the mean over the six actuators of the share of signal power above "
-               f"{HF_CUTOFF:g} Hz (linearly detrended, t >= 1 s); 'TV' the summed total variation per second of the "
-               "actuator forces (N/s and N m/s); improvement of A over B = 100 (RMS_B - RMS_A) / RMS_B.", ""]
-        if diverged:
-            md += ["## Runs that diverged", ""] + diverged + [""]
-        md += ["## The paper's claims beside the simulation", "",
-               _md_table(["paper's claim", "measured (ipsmc)", "against sign and power (RMS after 4 s)", "verdict"],
-                         claims), "",
-               f"No percentage is given when both errors are below {1e3 * ERROR_FLOOR:g} mm: that is 1/100 of the "
-               "smallest error the paper reports (Z within 1 cm), and a ranking below it would rest on differences far "
-               f"smaller than one step of the sampled plan (the tool moves up to {1e3 * step:.3g} mm per "
-               f"{scenario.time_step * 1e3:g} ms step here) and than anything the paper's experiment could resolve; "
-               "so the report does not turn them into percentages.", ""]
-        md += words + [""]
-        md += _lyapunov_md(results) + _vibration_md(metrics) + _ablation_md(out)
+        if place:       # a contact task: the force metrics instead of the paper's tracking claims
+            md += place_report.place_md(results, scenario, out, cms)
+            md += ["## Position tracking", "", "The tool's tracking of the plan over the whole run (in contact the "
+                   "plan's z is not the goal: the force is).", "", _md_table(HEAD, _headline(metrics)), ""]
+            md += (["## Runs that diverged", ""] + diverged + [""]) if diverged else []
+        else:
+            md += _paper_results_md(results, scenario, metrics, out, diverged)
         md += ["## Playback", "",
                f"[playback.html](playback.html): every arm replaying its run side by side in Meshcat "
                f"({FPS:g} frames per second, {playback_size / 1e6:.1f} MB, opens offline; Open Controls > "
@@ -719,10 +739,12 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
                "controller's actual path."
                + (f" The flexible boom's bending is drawn {BEND_SCALE:g} times larger than simulated, so that "
                   "centimetres of sag show on a 22 m boom." if any("plant_state" in r.signals for r in results.values())
-                  else ""), ""]
+                  else "") + (" " + place_report.PLAYBACK_NOTE if place else ""), ""]
         md += ["## Figures", ""] + [f"![{c}](figures/{n})\n\n{c}\n" for n, c in figs]
-        md += ["## Files", "", "`metrics.json`, `metrics.csv`, `series_<controller>.npz` (every logged signal, "
-               "rows = samples), `scenario.yaml` (exactly what ran), `playback.html`."]
+        md += ["## Files", "", "`metrics.json`, `metrics.csv`, "
+               + ("`contact_metrics.json`, `contact_metrics.csv` (the force metrics), " if place else "")
+               + "`series_<controller>.npz` (every logged signal, rows = samples), `scenario.yaml` (exactly what ran), "
+               "`playback.html`."]
         (tmp / "report.md").write_text("\n".join(md) + "\n")
         (tmp / "report.html").write_text(_html("\n".join(md), tmp))
         staging.commit()
@@ -805,6 +827,8 @@ def summary_table(results: dict) -> str:
     for (name, r), row in zip(results.items(), rows):
         st = "ok" if r.success else "DIVERGED"
         lines.append(f"{name:<16}{st:<10}{row[2]:>10}{row[3]:>10}{row[4]:>12}{row[8]:>10}{r.realtime_factor:>8.2f}")
+    if place_report.is_contact_run(results):
+        lines += ["", place_report.summary(results)]
     return "\n".join(lines)
 
 

@@ -1,0 +1,359 @@
+"""The report of a contact task (issue 13): the load put down on the bed and pressed with the set force.
+
+``write_report`` (report.py) chooses this layout when the runs logged the ``"contact"`` signal: the force
+metrics of every controller (``contact_metrics``), the figures of the contact force against its set point,
+of z and of the bed's penetration, the supervisor's contact and selection events, what the numbers say
+(which controller regulates, which bounces or overloads the load) and, for a variant, the nominal
+``place`` report beside it for comparison.  Every sentence of the verdicts follows from the table.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from heavyarm.diagrams.experiment.contact_metrics import (HOLD, IMPACT_WINDOW, LIFT, PHASES, RAMP, RISE, SETTLE_SHARE,
+                                                          TOUCH_FORCE, ContactMetrics, contact_metrics)
+from heavyarm.diagrams.experiment.playback import color_of
+
+OVERLOAD = 1.5          # a peak above 150 % of the hold set point is called an overload (a project threshold)
+REGULATED = 0.05        # regulates: settles within 5 % and its steady-state RMS error is within 5 % of the set point
+PHASE_SHADE = {0: "1.0", 1: "0.93", RAMP: "0.85", HOLD: "0.78", LIFT: "0.93"}   # grey levels of the phase bands
+PAPER_SECTIONS = ("name", "description", "duration", "time_step", "seed", "plant", "controller_model", "trajectory",
+                  "disturbance", "impedance", "sliding_mode", "force", "baselines")
+METRICS_FILE = "contact_metrics.json"
+PLAYBACK_NOTE = ("The bed stands beside each arm (brown); the green arrow is the bed's logged force on the load "
+                 "(`F_contact`, world frame), drawn from the bed's surface under the tool, 1 m per kN, as Drake's "
+                 "ContactVisualizer draws a point contact (the replay does not simulate, so the arrow is set from the "
+                 "log frame by frame rather than by ContactVisualizer, which would draw a plant's own contact results).")
+
+
+def bed_of(scenario):
+    """The scenario's bed config (``place.bed``), or None for a scenario without one."""
+    return getattr(getattr(scenario, "place", None), "bed", None)
+
+
+def is_contact_run(results: dict) -> bool:
+    """True when the runs logged the contact signal (a place scenario)."""
+    return any("contact" in r.signals for r in results.values())
+
+
+def all_contact_metrics(results: dict) -> dict:
+    """{controller: ContactMetrics} of the runs that logged the contact signal."""
+    return {n: contact_metrics(r) for n, r in results.items() if "contact" in r.signals}
+
+
+def _f(x, fmt=".3g", scale=1.0, none="-") -> str:
+    if x is None:
+        return none
+    if isinstance(x, float) and np.isinf(x):
+        return "never"
+    return f"{x:{fmt}}" if fmt == "d" else f"{scale * x:{fmt}}"
+
+
+HEAD = ["controller", "status", "F_hold [N]", "impact peak [N]", "max F [N]", "overshoot [%]", "rise 10-90 % [s]",
+        "settling 5 % [s]", "steady-state error RMS / max [N]", "estimate bias [N]", "contact losses (count, s)",
+        "xy drift [mm]", "max penetration [mm]", "TV in contact [kN/s]", "HF share in contact", "verdict"]
+
+
+def verdict(m: ContactMetrics) -> str:
+    """One phrase per run from its metrics, thresholds stated in the report: no contact; lost contact
+    (bounces); overload (peak above OVERLOAD x the set point); regulates (settled, steady-state RMS within
+    REGULATED of the set point, no loss); otherwise 'does not regulate within 5 %'."""
+    if not m.touched:
+        return "never touches the bed"
+    if m.F_hold is None or m.t_contact is None:
+        return "touches, but no force-control phase"
+    words = []
+    if m.losses:
+        words.append(f"loses contact {m.losses} times" if m.losses > 1 else "loses contact once")
+    if m.F_max > OVERLOAD * m.F_hold:
+        words.append(f"overloads the load ({m.F_max / m.F_hold:.2g} x the set point)")
+    settled = m.settling_time is not None and np.isfinite(m.settling_time)
+    if settled and not m.losses and m.ss_error_rms is not None and m.ss_error_rms <= REGULATED * m.F_hold:
+        words.insert(0, "regulates")
+    else:
+        words.append("does not regulate within 5 %" if m.ss_error_rms is not None else "no hold phase")
+    return "; ".join(words)
+
+
+def metrics_rows(results: dict, cms: dict) -> list[list[str]]:
+    """The force-metrics table's rows (``HEAD``), one per controller of ``cms``."""
+    rows = []
+    for n, m in cms.items():
+        r = results[n]
+        rows.append([n, "ok" if r.success else r.message, _f(m.F_hold, ".0f"), _f(m.impact_peak, ".0f"),
+                     _f(m.F_max, ".0f"), _f(m.overshoot_pct, ".1f"), _f(m.rise_time, ".3f"), _f(m.settling_time, ".3f"),
+                     f"{_f(m.ss_error_rms, '.1f')} / {_f(m.ss_error_max, '.1f')}", _f(m.estimate_bias, "+.1f"),
+                     "-" if m.losses is None else f"{m.losses}, {m.loss_time:.3f}", _f(m.xy_drift, ".3g", 1e3),
+                     _f(m.penetration_max, ".3g", 1e3), _f(m.tv_per_s, ".4g", 1e-3), _f(m.hf_share, ".3f"), verdict(m)])
+    return rows
+
+
+def _md_table(head, rows):
+    from heavyarm.diagrams.experiment.report import _md_table as table
+    return table(head, rows)
+
+
+def definitions_md() -> list[str]:
+    """How each force metric and each verdict is defined, with the thresholds."""
+    return [f"Definitions ({'`diagrams/experiment/contact_metrics.py`'}): the contact window runs from the supervisor's "
+            "contact detection (phase 2) to the start of lift-off (phase 4); F_hold is the hold phase's set point. "
+            f"Impact peak: the largest true contact force within {IMPACT_WINDOW:g} s of the first touch (F_true > "
+            f"{TOUCH_FORCE:g} N); max F: over the whole run. Overshoot: 100 max(0, max F_true - F_hold) / F_hold in the "
+            f"window. Rise: from {100 * RISE[0]:g} % to {100 * RISE[1]:g} % of F_hold (this includes the set point's "
+            f"ramp). Settling: from the contact detection until F_true stays within {100 * SETTLE_SHARE:g} % of F_hold "
+            "up to lift-off ('never': outside at the end). Steady-state error: F_set - F_true over the hold phase. "
+            "Estimate bias: mean F_est - F_true over the hold (what the compensated wrist sensor gets wrong, e.g. a "
+            "payload the model does not know). Contact losses: stretches with F_true at or below "
+            f"{TOUCH_FORCE:g} N in the window after its first touch. xy drift: largest horizontal distance of the tool "
+            "point from where it was at the contact detection, in the window. TV and HF share: the actuators' summed "
+            "total variation per second and mean share of power above 5 Hz, in the window.",
+            "",
+            f"Verdicts (project thresholds, not the paper's): 'regulates' when the force settles within "
+            f"{100 * REGULATED:g} %, its steady-state RMS error is within {100 * REGULATED:g} % of F_hold and it never "
+            f"loses contact; 'overloads' when the largest force exceeds {OVERLOAD:g} x F_hold; 'loses contact' "
+            "(bounces) for any loss.", ""]
+
+
+def events_md(results: dict) -> list[str]:
+    """The supervisor's events of every run (``RunResult.events``: contact detection, selection switches)."""
+    lines = ["## Contact detection and selection switches", ""]
+    any_event = False
+    for n, r in results.items():
+        events = list(getattr(r, "events", None) or [])
+        if not events:
+            lines.append(f"- **{n}**: no events logged.")
+            continue
+        any_event = True
+        lines.append(f"- **{n}**: " + "; ".join(f"{t:.3f} s {name}: {detail}" for t, name, detail in events) + ".")
+    if not any_event:
+        lines.append("")
+        lines.append("No run logged a supervisor event (the runs carry no `events`).")
+    return lines + [""]
+
+
+def shows_md(results: dict, cms: dict) -> list[str]:
+    """What the simulation shows, one sentence per controller from its metrics, and the paper's scheme."""
+    lines = ["## What the simulation shows", ""]
+    for n, m in cms.items():
+        r = results[n]
+        if not r.success:
+            lines.append(f"- **{n}** diverged ({r.message}); its metrics cover the run until then.")
+        if not m.touched:
+            lines.append(f"- **{n}** never touches the bed.")
+            continue
+        parts = [f"first touch at {m.t_touch:.3f} s with an impact peak of {m.impact_peak:.0f} N"]
+        if m.F_hold:
+            parts.append(f"{100 * m.impact_peak / m.F_hold:.0f} % of the {m.F_hold:.0f} N set point")
+        if m.ss_error_rms is not None:
+            parts.append(f"in the hold the true force is off its set point by {m.ss_error_rms:.1f} N RMS "
+                         f"(max {m.ss_error_max:.1f} N)")
+        if m.estimate_bias is not None and m.F_hold and abs(m.estimate_bias) > 0.02 * m.F_hold:
+            parts.append(f"the wrist sensor's estimate is off by {m.estimate_bias:+.0f} N, so regulating the estimate "
+                         "does not regulate the true force")
+        if m.losses:
+            parts.append(f"the load leaves the bed {m.losses} time(s) ({1e3 * m.loss_time:.0f} ms in all)")
+        if m.xy_drift is not None:
+            parts.append(f"the tool drifts {1e3 * m.xy_drift:.3g} mm horizontally while in contact")
+        lines.append(f"- **{n}**: {'; '.join(parts)}. Verdict: {verdict(m)}.")
+    hybrid = [n for n in ("ipsmc", "power", "sign") if n in cms]
+    regul = [n for n in hybrid if verdict(cms[n]).startswith("regulates")]
+    if hybrid:
+        lines += ["", "The paper's hybrid scheme (eq. 25 on the contact force, eq. 26 selecting force control along "
+                  f"z once contact is detected): {len(regul)} of its {len(hybrid)} reaching laws regulate the contact "
+                  f"force by the thresholds above ({', '.join(regul) or 'none'})."]
+        if "computed_torque" in cms and cms["computed_torque"].F_hold:
+            ct = cms["computed_torque"]
+            lines.append(f"A pure position controller commanding a point below the surface (computed_torque) presses "
+                         f"with {ct.F_max:.0f} N at most and an RMS deviation of {_f(ct.ss_error_rms, '.0f')} N from the "
+                         "set point in the hold: its force is the servo's stiffness times the commanded depth, not a "
+                         "regulated quantity.")
+    return lines + [""]
+
+
+def nominal_md(out: Path, cms: dict, scenario) -> list[str]:
+    """For a variant of ``place``: its metrics beside the nominal report's (``out.parent / "place"``)."""
+    base = Path(out).parent / "place" / METRICS_FILE
+    if scenario.name == "place":
+        return []
+    lines = ["## Against the nominal place", ""]
+    if not base.is_file():
+        return lines + [f"No nominal `place` report beside this one (`{base.parent.name}/{METRICS_FILE}`); "
+                        "`heavyarm compare place` writes it.", ""]
+    try:
+        nominal = {n: ContactMetrics.from_dict(d) for n, d in json.loads(base.read_text()).items()}
+    except (ValueError, TypeError, KeyError) as exc:
+        return lines + [f"`{base}` could not be read ({type(exc).__name__}: {exc}).", ""]
+    rows = []
+    for n, m in cms.items():
+        b = nominal.get(n)
+        if b is None:
+            continue
+        rows.append([n, f"{_f(b.ss_error_rms, '.1f')} / {_f(m.ss_error_rms, '.1f')}",
+                     f"{_f(b.F_max, '.0f')} / {_f(m.F_max, '.0f')}", f"{_f(b.settling_time, '.3f')} / {_f(m.settling_time, '.3f')}",
+                     f"{_f(b.losses, 'd')} / {_f(m.losses, 'd')}", f"{_f(b.estimate_bias, '+.1f')} / {_f(m.estimate_bias, '+.1f')}",
+                     f"{verdict(b)} / {verdict(m)}"])
+    return lines + [f"The same metrics of the nominal `place` (model = plant) and of `{scenario.name}`, "
+                    "nominal / this variant: does the force loop still regulate when the model is wrong?", "",
+                    _md_table(["controller", "steady-state RMS [N]", "max F [N]", "settling [s]", "losses",
+                               "estimate bias [N]", "verdict"], rows), ""]
+
+
+def task_md(scenario) -> list[str]:
+    """The place-specific sections of the scenario (those the paper scenario does not have), every field."""
+    rows = []
+    for f in dataclasses.fields(scenario):
+        if f.name in PAPER_SECTIONS:
+            continue
+        value = getattr(scenario, f.name)
+        if dataclasses.is_dataclass(value):
+            for g in dataclasses.fields(value):
+                rows.append([f"{f.name}.{g.name}", str(getattr(value, g.name)).replace("|", "/")])
+        else:
+            rows.append([f.name, str(value).replace("|", "/")])
+    if not rows:
+        return []
+    return ["## The task", "", "The contact task's fields as they ran (`scenario.yaml` holds every field; units in "
+            "`diagrams/experiment/scenario.py`).", "", _md_table(["field", "value"], rows), ""]
+
+
+def _shade(ax, t, phase):
+    """Grey bands for the supervisor's phases."""
+    k = np.flatnonzero(np.diff(phase) != 0) + 1
+    edges = np.r_[0, k, len(t) - 1]
+    for a, b in zip(edges[:-1], edges[1:]):
+        p = int(phase[a])
+        if p:
+            ax.axvspan(t[a], t[b], color=PHASE_SHADE.get(p, "0.9"), lw=0, zorder=0)
+
+
+def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
+    """The contact figures (PNG into ``fig_dir``); returns [(file name, caption)]."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    runs = {n: r for n, r in results.items() if "contact" in r.signals}
+    out = []
+
+    def save(fig, name, caption):
+        fig.tight_layout()
+        fig.savefig(fig_dir / name, dpi=90)
+        plt.close(fig)
+        out.append((name, caption))
+
+    def col(r, c):
+        return r.column("contact", c)
+
+    phases = ", ".join(f"{i} {p}" for i, p in enumerate(PHASES))
+    fig, axs = plt.subplots(len(runs), 1, figsize=(10, 2.1 * len(runs) + 0.6), sharex=True, squeeze=False)
+    for ax, (n, r) in zip(axs[:, 0], runs.items()):
+        _shade(ax, r.t, np.rint(col(r, "phase")))
+        ax.plot(r.t, col(r, "F_set") / 1e3, "k-", lw=1.2, label="F_set")
+        ax.plot(r.t, col(r, "F_true") / 1e3, color=color_of(n), lw=1.0, label="F_true (bed on load)")
+        ax.plot(r.t, col(r, "F_est") / 1e3, color=color_of(n), lw=1.0, ls="--", label="F_est (wrist sensor)")
+        ax.set_ylabel("F [kN]", fontsize=8)
+        ax.set_title(n, fontsize=9)
+        ax.tick_params(labelsize=7)
+    axs[0, 0].legend(fontsize=7, ncol=3)
+    axs[-1, 0].set_xlabel("t [s]")
+    save(fig, "fig_place_force.png", "The normal contact force against its set point, one row per controller: the "
+         "bed's true force on the load (solid), the compensated, filtered wrist sensor's estimate the force loop sees "
+         f"(dashed), the set point (black); grey bands: the supervisor's phases ({phases}; darker = ramp, hold).")
+
+    fig, axs = plt.subplots(len(runs), 1, figsize=(10, 1.9 * len(runs) + 0.6), sharex=True, squeeze=False)
+    for ax, (n, r) in zip(axs[:, 0], runs.items()):
+        ph = np.rint(col(r, "phase"))
+        window = (ph == RAMP) | (ph == HOLD)
+        if not window.any():
+            ax.set_title(f"{n}: no contact window", fontsize=9)
+            continue
+        k0, k1 = np.flatnonzero(window)[[0, -1]]
+        sl = slice(max(0, k0 - int(0.5 / max(np.median(np.diff(r.t)), 1e-9))), min(len(r.t), k1 + 1))
+        _shade(ax, r.t[sl], ph[sl])
+        ax.plot(r.t[sl], col(r, "F_set")[sl] / 1e3, "k-", lw=1.2)
+        ax.plot(r.t[sl], col(r, "F_true")[sl] / 1e3, color=color_of(n), lw=1.0)
+        ax.plot(r.t[sl], col(r, "F_est")[sl] / 1e3, color=color_of(n), lw=1.0, ls="--")
+        ax.set_ylabel("F [kN]", fontsize=8)
+        ax.set_title(f"{n}: from 0.5 s before the contact detection to lift-off", fontsize=9)
+        ax.tick_params(labelsize=7)
+    axs[-1, 0].set_xlabel("t [s]")
+    save(fig, "fig_place_force_contact.png", "The same forces zoomed to the contact window of each controller "
+         "(impact, ramp and hold).")
+
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for n, r in runs.items():
+        z = r.tool_position()[:, 2]
+        a1.plot(r.t, z, color=color_of(n), lw=1.0, label=n)
+        on = np.flatnonzero(col(r, "F_true") > TOUCH_FORCE)
+        if on.size:
+            z0 = z[on[0]]
+            a2.plot(r.t, 1e3 * (z - z0), color=color_of(n), lw=1.0, label=f"{n} (z at its first touch {z0:.4f} m)")
+    a1.plot(runs[next(iter(runs))].t, next(iter(runs.values())).column("x_r", "z"), "k--", lw=1.0, label="plan z_r")
+    a1.set_ylabel("tool z [m]")
+    a2.axhline(0.0, color="k", lw=0.8)
+    a2.set_ylabel("z - z at first touch [mm]")
+    a2.set_xlabel("t [s]")
+    a1.legend(fontsize=7, ncol=3)
+    a2.legend(fontsize=7)
+    a2.set_ylim(-30, 30)
+    save(fig, "fig_place_z.png", "The tool point's height z against time (top, with the plan), and relative to where "
+         "each controller first touched the bed (bottom, mm, clipped to +-30 mm): the surface of the bed is the "
+         "zero line, below it the load presses into the compliant bed.")
+
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
+    for n, r in runs.items():
+        a1.plot(r.t, 1e3 * col(r, "penetration"), color=color_of(n), lw=1.0, label=n)
+        if "F_contact" in r.signals:
+            a2.plot(r.t, r.column("F_contact", "x"), color=color_of(n), lw=0.9, label=f"{n} x")
+            a2.plot(r.t, r.column("F_contact", "y"), color=color_of(n), lw=0.9, ls=":", label=f"{n} y")
+        ph = np.rint(col(r, "phase"))
+        window = (ph == RAMP) | (ph == HOLD)
+        if window.any():
+            xy = r.tool_position()[:, :2]
+            k0 = np.flatnonzero(window)[0]
+            d = np.where(window, 1e3 * np.linalg.norm(xy - xy[k0], axis=1), np.nan)
+            a3.plot(r.t, d, color=color_of(n), lw=1.0, label=n)
+    a1.set_ylabel("penetration [mm]")
+    a2.set_ylabel("tangential contact force [N]")
+    a3.set_ylabel("xy drift [mm]")
+    a3.set_xlabel("t [s]")
+    a1.legend(fontsize=7, ncol=5)
+    a2.legend(fontsize=7, ncol=5)
+    save(fig, "fig_place_penetration.png", "The bed's deepest penetration (top), the tangential (friction) components "
+         "of the bed's force on the load in the world frame (middle, x solid, y dotted), and the tool's horizontal "
+         "drift from where it was at the contact detection (bottom, in the contact window).")
+    return out
+
+
+def place_md(results: dict, scenario, out: Path, cms: dict) -> list[str]:
+    """The place-specific sections of the report (between the header and the generic sections)."""
+    return (task_md(scenario) + ["## Force metrics", "", _md_table(HEAD, metrics_rows(results, cms)), ""]
+            + definitions_md() + shows_md(results, cms) + nominal_md(out, cms, scenario) + events_md(results))
+
+
+def write_metrics(cms: dict, folder: Path) -> None:
+    """contact_metrics.json and contact_metrics.csv into ``folder``."""
+    import csv
+    (folder / METRICS_FILE).write_text(json.dumps({n: m.to_dict() for n, m in cms.items()}, indent=1, sort_keys=True))
+    fields = [f.name for f in dataclasses.fields(ContactMetrics)]
+    with open(folder / "contact_metrics.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["controller"] + fields)
+        for n, m in cms.items():
+            d = m.to_dict()
+            w.writerow([n] + ["" if d[k] is None else d[k] for k in fields])
+
+
+def summary(results: dict) -> str:
+    """A plain-text force-metrics table for the terminal."""
+    cms = all_contact_metrics(results)
+    lines = [f"{'controller':<16}{'status':<10}{'peak N':>9}{'max N':>9}{'settle s':>10}{'ss RMS N':>10}{'losses':>8}  verdict"]
+    for n, m in cms.items():
+        st = "ok" if results[n].success else "DIVERGED"
+        lines.append(f"{n:<16}{st:<10}{m.impact_peak:>9.0f}{m.F_max:>9.0f}{_f(m.settling_time, '.3f'):>10}"
+                     f"{_f(m.ss_error_rms, '.1f'):>10}{_f(m.losses, 'd'):>8}  {verdict(m)}")
+    return "\n".join(lines)
