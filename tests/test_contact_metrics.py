@@ -82,13 +82,15 @@ def test_xy_drift_of_a_circle_is_its_diameter():
     assert cm.xy_drift(xy) == pytest.approx(0.02, rel=1e-6)
 
 
-def synthetic_place(F_true, xy_rate=0.0, bias=0.0):
+def synthetic_place(F_true, xy_rate=0.0, bias=0.0, ramp_down=0.0):
     """A RunResult of a place run built from known signals: approach 0-1 s, descend 1-2 s, ramp 2-3 s,
     hold 3-6 s, lift-off 6-7 s; tau a 10 Hz sine of amplitude 100 on one actuator during contact."""
     from heavyarm.diagrams.experiment.result import RunResult
     t = np.arange(0.0, 7.0, DT)
     phase = np.select([t < 1, t < 2, t < 3, t < 6], [0, 1, 2, 3], 4).astype(float)
     F_set = np.where(phase == 2, F_SET * (t - 2.0), np.where(phase == 3, F_SET, 0.0))
+    if ramp_down:       # the set point back to 0 over the hold's last ramp_down seconds
+        F_set = np.where((phase == 3) & (t > 6.0 - ramp_down), F_SET * (6.0 - t) / ramp_down, F_set)
     F = F_true(t)
     F_est = F + bias
     pen = np.where(F > 0, F / 2e7, 0.0)
@@ -137,3 +139,18 @@ def test_contact_metrics_without_contact_detection_are_none():
     m = cm.contact_metrics(r)
     assert not m.touched and m.impact_peak == 0.0 and m.rise_time is None and m.losses is None
     assert m.ss_error_rms is None and m.F_hold is None
+
+
+def test_a_ramp_down_at_the_end_of_the_hold_is_not_an_unsettled_force():
+    """With the set point ramped back to 0 over the hold's last second, and the force following it (and off
+    the bed 50 ms early, where the set point asks for 5 %), the settling time and steady-state error are
+    those of the plateau before it (as without the ramp), and leaving the bed there is no loss."""
+    def F_true(t):
+        F = np.where(t >= 2.0, first_order(np.clip(t - 2.0, 0, None)), 0.0)
+        F = np.where(t > 5.0, np.maximum(F_SET * (5.95 - t) / 0.95, 0.0), F)   # off the bed 50 ms early
+        return np.where(t >= 6.0, 0.0, F)
+    m = cm.contact_metrics(synthetic_place(F_true, ramp_down=1.0))
+    assert m.F_hold == F_SET
+    assert m.settling_time == pytest.approx(TAU * np.log(20.0), abs=2 * DT)
+    assert m.ss_error_max == pytest.approx(F_SET * np.exp(-1.0 / TAU), rel=0.01, abs=1e-6)
+    assert m.losses == 0                # off the bed where the set point asks below 10 %: that is lifting off

@@ -5,12 +5,15 @@ Plain numpy functions on arrays, each with its definition, and ``ContactMetrics`
 ``RunResult`` that logged the ``"contact"`` signal (columns ``F_true, F_est, F_set, penetration, phase``)
 and ``"F_contact"`` (the bed's whole force on the load, world frame).  The phases of the supervisor:
 0 approach, 1 descend (position control), 2 force ramp (contact detected, z under force control),
-3 hold, 4 lift-off (position control again).
+3 hold, 4 lift-off (position control again).  The set point ramps up from the contact detection to
+its hold value and, at the end of the hold, may ramp back down before lift-off.
 
 The *contact window* is the samples in phases 2 and 3 (from the supervisor's contact detection until
 lift-off starts); a run whose supervisor never detects contact has no window, and the metrics of the
-window are None.  ``F_hold`` is the set point of the hold phase (its median F_set); rise, overshoot and
-settling are taken against it, the steady-state error against F_set sample by sample.
+window are None.  ``F_hold`` is the set point of the hold phase (its largest F_set), and the *plateau*
+the hold's samples where F_set equals F_hold (before a ramp down); rise, overshoot and settling are
+taken against F_hold, settling up to the plateau's end, the steady-state error (F_set - F_true) and
+the sensor's bias over the plateau.
 """
 from __future__ import annotations
 
@@ -102,16 +105,17 @@ class ContactMetrics:
     t_touch: float | None          # first F_true > TOUCH_FORCE
     t_contact: float | None        # the supervisor's contact detection (first sample of phase 2)
     t_lift: float | None           # lift-off starts (first sample of phase 4)
-    F_hold: float | None           # the hold set point (median F_set in phase 3)
+    F_hold: float | None           # the hold set point (the largest F_set in phase 3)
     impact_peak: float             # max F_true within IMPACT_WINDOW of the first touch (0: never touched)
     F_max: float                   # max F_true over the run
     overshoot_pct: float | None    # over F_hold, in the contact window
     rise_time: float | None        # 10-90 % of F_hold, from the contact detection (inf: never reached)
-    settling_time: float | None    # within 5 % of F_hold until lift-off, from the contact detection (inf: never)
-    ss_error_rms: float | None     # F_set - F_true over the hold phase
+    settling_time: float | None    # within 5 % of F_hold to the plateau's end, from the contact detection (inf: never)
+    ss_error_rms: float | None     # F_set - F_true over the plateau (the hold at F_hold)
     ss_error_max: float | None
-    estimate_bias: float | None    # mean F_est - F_true over the hold phase (the sensor's compensation error)
-    losses: int | None             # stretches with F_true <= TOUCH_FORCE inside the contact window, after its first touch
+    estimate_bias: float | None    # mean F_est - F_true over the plateau (the sensor's compensation error)
+    losses: int | None             # stretches with F_true <= TOUCH_FORCE in the window from its first touch while
+                                   # F_set >= RISE[0] F_hold after the ramp up (1 for the whole window: never touched)
     loss_time: float | None
     xy_drift: float | None         # max |xy - xy at contact detection| of the tool inside the window
     penetration_max: float         # the bed's deepest penetration over the run
@@ -144,9 +148,10 @@ def contact_metrics(result) -> ContactMetrics:
     touched = bool(np.isfinite(t_touch))
     window = (phase == RAMP) | (phase == HOLD)
     hold = phase == HOLD
+    F_hold = float(np.max(F_set[hold])) if hold.any() else None
+    plateau = hold & (np.abs(F_set - F_hold) <= 1e-6 * abs(F_hold)) if F_hold else hold
     lift = np.flatnonzero(phase == LIFT)
     first = lambda mask: float(t[np.flatnonzero(mask)[0]]) if mask.any() else None   # noqa: E731
-    F_hold = float(np.median(F_set[hold])) if hold.any() else None
     none = dict(overshoot_pct=None, rise_time=None, settling_time=None, losses=None, loss_time=None,
                 xy_drift=None, tv_per_s=None, hf_share=None)
     if window.any():
@@ -157,18 +162,24 @@ def contact_metrics(result) -> ContactMetrics:
         tw, Fw = t[k0:k1], F_true[k0:k1]
         tau = result["tau"][k0:k1]
         dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
-        on = np.flatnonzero(Fw > TOUCH_FORCE)     # a loss needs contact first: counted from the first touch
-        n, lost = contact_losses(tw[on[0]:], Fw[on[0]:]) if on.size else (1, float(tw[-1] - tw[0]))
+        # a loss needs contact first: counted from the first touch, and until the set point, ramping back
+        # down, asks for less than RISE[0] of F_hold (below it leaving the bed is what lift-off does)
+        on = np.flatnonzero(Fw > TOUCH_FORCE)
+        asks = np.flatnonzero(F_set[k0:k1] >= RISE[0] * F_hold) if F_hold else np.arange(len(tw))
+        end = int(asks[-1]) + 1 if asks.size else len(tw)
+        n, lost = (contact_losses(tw[on[0]:end], Fw[on[0]:end]) if on.size and on[0] < end
+                   else (1, float(tw[-1] - tw[0])))
         none.update(losses=n, loss_time=lost, xy_drift=xy_drift(result.tool_position()[k0:k1, :2]),
                     tv_per_s=float(sum(total_variation_rate(tau[:, i], tw) for i in range(tau.shape[1]))),
                     hf_share=float(np.mean([high_frequency_share(tau[:, i], dt) for i in range(tau.shape[1])])))
-        if F_hold:
+        if F_hold and plateau.any():
+            k2 = int(np.flatnonzero(plateau)[-1]) + 1        # settled up to the plateau's end
             none.update(overshoot_pct=overshoot(Fw, F_hold), rise_time=rise_time(tw, Fw, F_hold),
-                        settling_time=force_settling_time(tw, Fw, F_hold))
+                        settling_time=force_settling_time(t[k0:k2], F_true[k0:k2], F_hold))
     ss_rms = ss_max = bias = None
-    if hold.any():
-        ss_rms, ss_max = error_rms_max(F_set[hold] - F_true[hold])
-        bias = float(np.mean(F_est[hold] - F_true[hold]))
+    if plateau.any():
+        ss_rms, ss_max = error_rms_max(F_set[plateau] - F_true[plateau])
+        bias = float(np.mean(F_est[plateau] - F_true[plateau]))
     return ContactMetrics(touched, t_touch if touched else None, first(phase >= RAMP), first(phase == LIFT), F_hold,
                           peak, float(np.max(F_true)) if len(t) else 0.0, ss_error_rms=ss_rms, ss_error_max=ss_max,
                           estimate_bias=bias, penetration_max=float(np.max(pen)) if len(t) else 0.0, **none)

@@ -100,15 +100,17 @@ def _md_table(head, rows):
 def definitions_md() -> list[str]:
     """How each force metric and each verdict is defined, with the thresholds."""
     return [f"Definitions ({'`diagrams/experiment/contact_metrics.py`'}): the contact window runs from the supervisor's "
-            "contact detection (phase 2) to the start of lift-off (phase 4); F_hold is the hold phase's set point. "
+            "contact detection (phase 2) to the start of lift-off (phase 4); F_hold is the hold phase's set point, "
+            "the plateau the part of the hold at F_hold (before the set point ramps back down). "
             f"Impact peak: the largest true contact force within {IMPACT_WINDOW:g} s of the first touch (F_true > "
             f"{TOUCH_FORCE:g} N); max F: over the whole run. Overshoot: 100 max(0, max F_true - F_hold) / F_hold in the "
             f"window. Rise: from {100 * RISE[0]:g} % to {100 * RISE[1]:g} % of F_hold (this includes the set point's "
             f"ramp). Settling: from the contact detection until F_true stays within {100 * SETTLE_SHARE:g} % of F_hold "
-            "up to lift-off ('never': outside at the end). Steady-state error: F_set - F_true over the hold phase. "
-            "Estimate bias: mean F_est - F_true over the hold (what the compensated wrist sensor gets wrong, e.g. a "
+            "to the end of the plateau ('never': outside at its end). Steady-state error: F_set - F_true over the plateau. "
+            "Estimate bias: mean F_est - F_true over the plateau (what the compensated wrist sensor gets wrong, e.g. a "
             "payload the model does not know). Contact losses: stretches with F_true at or below "
-            f"{TOUCH_FORCE:g} N in the window after its first touch. xy drift: largest horizontal distance of the tool "
+            f"{TOUCH_FORCE:g} N in the window from its first touch until the set point, ramping back down, falls below "
+            f"{100 * RISE[0]:g} % of F_hold. xy drift: largest horizontal distance of the tool "
             "point from where it was at the contact detection, in the window. TV and HF share: the actuators' summed "
             "total variation per second and mean share of power above 5 Hz, in the window.",
             "",
