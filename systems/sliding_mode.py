@@ -147,12 +147,15 @@ class SlidingModeController(LeafSystem):
     ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis
     (default systems.force.PAPER_TASK_S: force control along z, theta_x and theta_a, the task image
     of the paper's force joints 1, 2, 6; systems.force.R3_TASK_S is z and theta_a only).
+    ``selection_input``: with a task mixing, S_y is read each update from an input port
+    ``task_selection`` (6) instead (the place supervisor switches z to force control at contact).
     """
 
     def __init__(self, model: ArmModel, law: str = "ipsmc", params: ReachingLawParams | None = None,
                  Lambda=1e-4, period: float = 1e-3, scale: str = "force", frame: str = "tool",
                  output_F_p: bool = True, force_input: bool = False, *, units: str = "si",
-                 mixing: str | None = None, task_selection=PAPER_TASK_S, linear_gain: float = 10.0):
+                 mixing: str | None = None, task_selection=PAPER_TASK_S, linear_gain: float = 10.0,
+                 selection_input: bool = False):
         super().__init__()
         if scale not in SCALES:
             raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
@@ -174,6 +177,8 @@ class SlidingModeController(LeafSystem):
         self._state = self.DeclareVectorInputPort("state", 12)
         self._F_f = self.DeclareVectorInputPort("F_f", 3) if (force_input or mixing) else None
         self._F_d = self.DeclareVectorInputPort("F_d", 3) if mixing else None
+        # The selection as an input (the place supervisor switches it at contact; issue 13)
+        self._S_in = self.DeclareVectorInputPort("task_selection", 6) if (mixing and selection_input) else None
         self._with_F_p = output_F_p
         if mixing:
             names = ["tau", "s"] + (["F_p"] if output_F_p else [])
@@ -194,12 +199,14 @@ class SlidingModeController(LeafSystem):
     def _update(self, context, discrete_state):
         x = self._state.Eval(context)
         q, v = x[:6], x[6:]
-        dF = None
+        dF, S = None, self._S
         if self._mixing:
             dF = self._F_f.Eval(context) - self._F_d.Eval(context)
+            if self._S_in is not None:
+                S = self._S_in.Eval(context)
         tau, s, J = task_space_law(self._model, q, v, self._x_d.Eval(context), self._xdot_d.Eval(context),
                                    self._xddot_d.Eval(context), self._Lambda, self._rho, self._scale, self._frame,
-                                   self._S, dF, self._mixing or "task")
+                                   S, dF, self._mixing or "task")
         h = self._held
         h[:6], h[6:12] = tau, s
         k = 12

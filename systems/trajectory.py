@@ -152,3 +152,82 @@ def minimum_quintic_duration(q0, q1, model, velocity_limits, effort_limits, dt: 
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if ok(mid) else (mid, hi)
     return hi
+
+
+# --- The place task's plan (issue 13; docs/contact.md) ------------------------------------------------
+
+def quintic_hermite(t: float, T: float, p0: float, v0: float, p1: float, v1: float):
+    """The quintic from (p0, v0, 0) at t = 0 to (p1, v1, 0) at t = T (zero accelerations at both
+    ends): (p, pd, pdd) at t in [0, T]."""
+    tau = min(max(t / T, 0.0), 1.0)
+    d = p1 - p0
+    # p(tau) = p0 + v0 T tau + c3 tau^3 + c4 tau^4 + c5 tau^5 with p, pd, pdd matched at tau = 1
+    c3 = 10 * d - (6 * v0 + 4 * v1) * T
+    c4 = -15 * d + (8 * v0 + 7 * v1) * T
+    c5 = 6 * d - (3 * v0 + 3 * v1) * T
+    p = p0 + v0 * T * tau + c3 * tau ** 3 + c4 * tau ** 4 + c5 * tau ** 5
+    pd = v0 + (3 * c3 * tau ** 2 + 4 * c4 * tau ** 3 + 5 * c5 * tau ** 4) / T
+    pdd = (6 * c3 * tau + 12 * c4 * tau ** 2 + 20 * c5 * tau ** 3) / T ** 2
+    return p, pd, pdd
+
+
+@dataclass(frozen=True)
+class PlacePlan:
+    """The place task's joint plan: a rest-to-rest quintic from ``q_init`` to ``q_above`` (the load
+    hovering above the bed) over ``T_approach``; then the lift alone (J_y's lift column is e_z, so x,
+    y and the tool yaw stay exactly as planned) descends: a quintic to ``creep_height`` above the
+    touching height ``q1_touch`` ending at the creep speed (``T_descend``), the creep at constant
+    ``creep_speed`` to the touch, and a deceleration to rest ``depth`` below it (over 2 depth /
+    creep_speed, the average speed of the stop being half the creep's); it holds there until
+    ``t_lift`` and lifts back to ``q_above`` over ``T_lift``.  Call it: t -> (q, qd, qdd)."""
+    q_init: tuple
+    q_above: tuple
+    T_approach: float           # s
+    T_descend: float            # s, hover -> creep start
+    q1_touch: float             # m, the lift's position when the feet touch the bed
+    creep_height: float         # m, above the touch, where the creep starts
+    creep_speed: float          # m/s
+    depth: float                # m, the plan's end below the touch
+    t_lift: float               # s
+    T_lift: float               # s
+
+    @property
+    def t_creep(self) -> float:
+        """s, the creep starts."""
+        return self.T_approach + self.T_descend
+
+    @property
+    def t_touch(self) -> float:
+        """s, the plan's feet reach the bed's surface."""
+        return self.t_creep + self.creep_height / self.creep_speed
+
+    @property
+    def t_press(self) -> float:
+        """s, the plan comes to rest ``depth`` below the surface."""
+        return self.t_touch + 2 * self.depth / self.creep_speed
+
+    @property
+    def t_end(self) -> float:
+        """s, the lift-off ends and the plan holds."""
+        return self.t_lift + self.T_lift
+
+    def __call__(self, t: float):
+        q0, qa = np.asarray(self.q_init, float), np.asarray(self.q_above, float)
+        if t < self.T_approach:
+            return quintic(t, q0, qa, self.T_approach)
+        q, qd, qdd = qa.copy(), np.zeros(6), np.zeros(6)
+        top, v = qa[0], -self.creep_speed
+        start = self.q1_touch + self.creep_height
+        press = self.q1_touch - self.depth
+        if t < self.t_creep:
+            q[0], qd[0], qdd[0] = quintic_hermite(t - self.T_approach, self.T_descend, top, 0.0, start, v)
+        elif t < self.t_touch:
+            q[0], qd[0] = start + v * (t - self.t_creep), v
+        elif t < self.t_press:
+            q[0], qd[0], qdd[0] = quintic_hermite(t - self.t_touch, self.t_press - self.t_touch,
+                                                  self.q1_touch, v, press, 0.0)
+        elif t < self.t_lift:
+            q[0] = press
+        elif t < self.t_end:
+            q[0], qd[0], qdd[0] = quintic_hermite(t - self.t_lift, self.T_lift, press, 0.0, top, 0.0)
+        return q, qd, qdd

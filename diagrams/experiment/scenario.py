@@ -19,6 +19,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
+from heavyarm.diagrams.recipe.bed import BedConfig, PlaceConfig
 from heavyarm.diagrams.recipe.boom import BoomConfig
 from heavyarm.diagrams.recipe.parts import ActuatorConfig, PlantConfig, SensorConfig
 from heavyarm.diagrams.recipe.plant import ArmBody
@@ -97,6 +98,7 @@ class Scenario:
     sliding_mode: SlidingMode = field(default_factory=SlidingMode)
     force: ForceLoop = field(default_factory=ForceLoop)
     baselines: Baselines = field(default_factory=Baselines)
+    place: PlaceConfig = field(default_factory=PlaceConfig)    # the bed and the place task (issue 13)
 
 
 # Every number in a scenario: (low, high, low included, high included, unit).  The ranges are wide
@@ -133,7 +135,8 @@ BOUNDS = {
 }
 # The blocks' own ranges (their configuration lives beside the block), under their scenario keys.
 for _prefix, _config in (("plant.", ArmBody), ("controller_model.", ArmBody), ("plant.boom.", BoomConfig),
-                         ("plant.actuators.", ActuatorConfig), ("plant.sensors.", SensorConfig)):
+                         ("plant.actuators.", ActuatorConfig), ("plant.sensors.", SensorConfig),
+                         ("place.", PlaceConfig), ("place.bed.", BedConfig)):
     BOUNDS.update({_prefix + k: v for k, v in _config.BOUNDS.items()})
 BOUNDS["plant.payload_weight"] = (0.0, 1e5, False, True, "N")     # a weld carrying nothing reads no force
 CHOICES = {
@@ -470,6 +473,8 @@ def validate(s: Scenario, where="<scenario>") -> None:
         sel = getattr(s.force, key)
         if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
             bad(f"force.{key}", sel, "must be six entries of 0 or 1")
+    if s.place.enabled:
+        _check_place(s, bad)
     for key in ("q_init", "q_end"):
         q = getattr(s.trajectory, key)
         if len(q) != 6:
@@ -478,6 +483,37 @@ def validate(s: Scenario, where="<scenario>") -> None:
             if not Q_LOWER[i] - 1e-12 <= x <= Q_UPPER[i] + 1e-12:
                 bad(f"trajectory.{key}[{i}]", x, f"{JOINT_NAMES[i]} must be in Table 1's range "
                     f"[{Q_LOWER[i]:.6g}, {Q_UPPER[i]:.6g}]")
+
+
+def _check_place(s: Scenario, bad) -> None:
+    """The place task's plan against the bed and the lift's range (one line naming the key)."""
+    from heavyarm.diagrams.recipe.bed import touch_lift
+    p, bed, q = s.place, s.place.bed, s.trajectory.q_end
+    if s.trajectory.kind != "quintic":
+        bad("trajectory.kind", s.trajectory.kind, "the place task approaches the bed on a quintic")
+    if s.force.mixing not in ("task", "task_additive"):
+        bad("force.mixing", s.force.mixing, "the place task switches the task-space selection: must be task or "
+            "task_additive")
+    if len(q) != 6:
+        return                  # the length check below names it
+    from heavyarm.systems import kinematics as kin
+    x, y = kin.task_coordinates(q)[:2]
+    if abs(x - bed.center_x) > bed.size_x / 2 - 0.5 or abs(y - bed.center_y) > bed.size_y / 2 - 0.5:
+        bad("place.bed.center_y", bed.center_y, f"the load at trajectory.q_end hovers at x = {x:.3f} m, "
+            f"y = {y:.3f} m, not over the bed (centre ({bed.center_x:g}, {bed.center_y:g}) m, size "
+            f"{bed.size_x:g} x {bed.size_y:g} m)")
+    q1_touch = touch_lift(q, bed)
+    if q1_touch + p.creep_height >= q[0]:
+        bad("place.bed.height", bed.height, f"the load at trajectory.q_end (lift {q[0]:g} m) does not hover above "
+            f"the bed: it touches at lift {q1_touch:.4g} m, and the creep starts {p.creep_height:g} m above that")
+    if q1_touch - p.depth < Q_LOWER[0] + 0.05:
+        bad("place.bed.height", bed.height, f"the plan would press the lift to {q1_touch - p.depth:.4g} m, within "
+            f"0.05 m of its lower stop {Q_LOWER[0]:g} m")
+    t_press = (s.trajectory.plan_duration + p.descend_duration + p.creep_height / p.creep_speed
+               + 2 * p.depth / p.creep_speed)
+    if p.lift_time < t_press + p.ramp_time:
+        bad("place.lift_time", p.lift_time, f"must be at least {t_press + p.ramp_time:.4g} s: the plan comes to "
+            f"rest on the bed at {t_press:.4g} s, and the set point ramps down over place.ramp_time before lift-off")
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
-from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_of
+from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_end, plan_of
 from heavyarm.diagrams.recipe.parts import model_plant, set_initial_state
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.stability import lyapunov_check
@@ -123,8 +123,15 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
         limits=station.limits, velocity_limits=station.velocity_limits, success=monitor.reason is None, message=monitor.reason or "finished",
         wall_time=wall, realtime_factor=t_end / wall if wall > 0 else float("inf"))
     result.plan_check = plan_check(scenario)
-    result.plan_end = float(scenario.trajectory.plan_duration if scenario.trajectory.kind == "quintic"
-                            else scenario.duration)
+    result.plan_end = float(plan_end(scenario))
+    if "contact" in signals and len(times):     # the place supervisor's switches (issue 13)
+        from heavyarm.systems.contact import contact_events
+        p = scenario.place
+        axes = [a for a, sel in zip(("x", "y", "z", "theta_x", "theta_a", "sigma"), scenario.force.task_selection)
+                if sel == 0.0]
+        result.events = contact_events(times, result.column("contact", "phase"), result.column("contact", "F_est"),
+                                       p.threshold, p.debounce, scenario.time_step, axes,
+                                       selection=controller in SLIDING_MODE)
     if controller in SLIDING_MODE and len(times):
         result.lyapunov = lyapunov_summary(scenario, result)
     result.metrics = compute_metrics(result)
@@ -166,8 +173,7 @@ def plan_check(scenario) -> dict:
     model = _model(yaml_dump_typed(ArmBody(p.payload_weight, p.link_mass_scale, list(p.link_mass_scales),
                                            p.f_v, p.f_s, p.v_s)))
     vel, eff = joint_limits(model.plant)
-    T = scenario.trajectory.plan_duration if scenario.trajectory.kind == "quintic" else scenario.duration
-    c = check_plan(plan_of(scenario), T, model, vel, eff)
+    c = check_plan(plan_of(scenario), plan_end(scenario), model, vel, eff)
     return {"feasible": c.feasible, "messages": list(c.messages),
             "velocity_ratio": [float(x) for x in c.velocity_ratio], "effort_ratio": [float(x) for x in c.effort_ratio]}
 

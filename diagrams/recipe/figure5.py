@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from heavyarm.diagrams.recipe import parts
+from heavyarm.diagrams.recipe import bed, parts
 from heavyarm.diagrams.recipe.arm import effort_limits
 from heavyarm.systems import trajectory
 from heavyarm.systems.dynamics import ArmModel
@@ -46,6 +46,10 @@ SIGNALS = {   # name -> (columns, units): what every diagram logs, every control
                        JOINT_UNITS + tuple(f"{u}/s" for u in JOINT_UNITS)),
     "plant_state": (None, None),        # the flexible plant's whole state (its own order; parts.actuated_indices)
     "x_tool": (("x", "y", "z"), ("m",) * 3),   # the true tool point of a flexible boom (simulation)
+    # the place task (issue 13; recipe.bed.add_contact_logs): the bed's true normal force on the load, the
+    # compensated wrist sensor's estimate of it, the set point, the deepest penetration, the supervisor's phase
+    "contact": (("F_true", "F_est", "F_set", "penetration", "phase"), ("N", "N", "N", "m", "1")),
+    "F_contact": (("x", "y", "z"), ("N",) * 3),   # the bed's whole force on the load, world frame
 }
 
 
@@ -64,8 +68,36 @@ class Station:
     delays: list                # (measurement delay, its history at rest): parts.set_initial_state
 
 
+def place_plan(s) -> trajectory.PlacePlan:
+    """The place task's plan (``systems.trajectory.PlacePlan``): approach to ``trajectory.q_end`` above
+    the bed, the lift's descent and creep to ``place.depth`` below the touch, hold, lift-off."""
+    from heavyarm.diagrams.recipe.bed import touch_lift
+    p = s.place
+    return trajectory.PlacePlan(tuple(s.trajectory.q_init), tuple(s.trajectory.q_end), s.trajectory.plan_duration,
+                                p.descend_duration, touch_lift(s.trajectory.q_end, p.bed), p.creep_height,
+                                p.creep_speed, p.depth, p.lift_time, p.lift_duration)
+
+
+def plan_end(s) -> float:
+    """When the scenario's plan stops moving [s]."""
+    if s.place.enabled:
+        return place_plan(s).t_end
+    return s.trajectory.plan_duration if s.trajectory.kind == "quintic" else s.duration
+
+
+def supervisor_params(s):
+    """The place supervisor's settings (``systems.contact.SupervisorParams``) from the scenario."""
+    from heavyarm.systems.contact import SupervisorParams
+    p = s.place
+    return SupervisorParams(s.trajectory.plan_duration, p.lift_time, p.threshold, p.debounce, p.force, p.ramp_time,
+                            tuple(s.force.task_selection))
+
+
 def plan_of(s):
-    """The scenario's joint plan as a function t -> (q, qd, qdd) (section 4; ERRATA E2-E4)."""
+    """The scenario's joint plan as a function t -> (q, qd, qdd) (section 4; ERRATA E2-E4; the place
+    task's ``place_plan``)."""
+    if s.place.enabled:
+        return place_plan(s)
     q0, q1 = np.asarray(s.trajectory.q_init, float), np.asarray(s.trajectory.q_end, float)
     if s.trajectory.kind == "cubic":
         return lambda t: trajectory.paper_cubic(t, q0)
@@ -108,7 +140,8 @@ def position_law(s, controller: str):
         return SlidingModeController(model, controller, sm.laws, sm.Lambda, dt, sm.reaching_scale, output_F_p=False,
                                      force_input=True, units=sm.units,
                                      mixing=mixing if mixing in TASK_MIXING else None,
-                                     task_selection=s.force.task_selection)
+                                     task_selection=s.force.task_selection,
+                                     selection_input=s.place.enabled and mixing in TASK_MIXING)
     w = s.baselines.omega_n
     return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w)
 
@@ -131,7 +164,8 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     dt, belief = s.time_step, s.controller_model
     continuous = controller == "computed_torque"        # the PID of InverseDynamicsController
     builder = DiagramBuilder()
-    arm = parts.add_plant(builder, dt, s.plant)
+    place = s.place if s.place.enabled else None       # the bed and the place task (issue 13)
+    arm = parts.add_plant(builder, dt, s.plant, bed=place.bed if place else None)
     plant, sensors = arm.plant, s.plant.sensors
     limits = effort_limits(plant)
     delays = []                 # measurement delays, whose history starts at rest (parts.set_initial_state)
@@ -144,20 +178,31 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         signals["state_measured"] = state
     if s.plant.boom.model != "rigid":
         signals["plant_state"] = plant.get_state_output_port()
-    F_e = None
-    if measure_force or controller != "computed_torque":
+    F_ref = F_e = supervisor = None     # eq. 25's reference and measured force, as the force loop sees them
+    if place is not None:               # the wrist F/T sensor compensated with the believed load; the supervisor
+        wrist = bed.add_wrist_sensor(builder, plant, arm.state, belief.payload_mass, s.force.sensor_filter, dt,
+                                     sensors.force_noise, sensors.delay_steps, s.duration, [s.seed, 2], delays)
+        supervisor = bed.add_supervisor(builder, supervisor_params(s), dt, wrist.F_comp)
+        logs = bed.add_contact_logs(builder, plant, arm.state, wrist.F_comp, supervisor)
+        signals.update(F_e=wrist.F_e, contact=logs.contact, F_contact=logs.F_contact)
+        F_ref, F_e = supervisor.F_d, wrist.F_comp      # eq. 25 on the contact force: F_d = [0, 0, -F_set]
+    elif measure_force or controller != "computed_torque":
         F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, arm.state, s.force.sensor_filter, dt,
                                                       sensors.force_noise, sensors.delay_steps, s.duration,
                                                       [s.seed, 2], delays)
+        F_ref = plan.F_d
 
     if controller == "computed_torque":
         tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
     else:
-        x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e)
-        F_f = parts.add_force_loop(builder, s.force.K_fp, plan.F_d, F_e) if controller in HYBRID else None
+        x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e, F_I=F_ref)
+        F_f = parts.add_force_loop(builder, s.force.K_fp, F_ref, F_e) if controller in HYBRID else None
         task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
-        position = parts.add_position_loop(builder, position_law(s, controller), x_d, state, F_f,
-                                           plan.F_d if task_mixing else None)
+        # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
+        # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
+        carried = None if not task_mixing else plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
+        position = parts.add_position_loop(builder, position_law(s, controller), x_d, state, F_f, carried,
+                                           S=supervisor.S if (supervisor is not None and task_mixing) else None)
         if task_mixing:                 # eq. 26 in task space, inside the position loop's update
             tau_cmd = position.tau
         elif F_f is not None:           # eq. 26 on joints (the earlier readings)

@@ -82,8 +82,9 @@ class PlantConfig(ArmBody):
     sensors: SensorConfig = field(default_factory=SensorConfig)
 
 
-def add_plant(builder, time_step: float, config: PlantConfig):
-    """The arm of Table 1 with its payload, as ``config`` says (payload, link masses, rigid or flexible boom).
+def add_plant(builder, time_step: float, config: PlantConfig, bed=None):
+    """The arm of Table 1 with its payload, as ``config`` says (payload, link masses, rigid or flexible boom),
+    and with ``bed`` (a ``recipe.bed.BedConfig``) the truck bed and the load's feet (issue 13).
 
     Returns a namespace: ``plant`` (finalized), ``scene_graph``, ``state`` (the measured state [q, v]
     of the six actuated joints, what every controller, sensor and logger reads: the plant's own state
@@ -91,7 +92,7 @@ def add_plant(builder, time_step: float, config: PlantConfig):
     input taking generalized forces on the six actuated joints).
     """
     _, plant, scene_graph = make_plant(builder, time_step=time_step, payload_mass=config.payload_mass,
-                                       link_scales=config.scales(), boom=config.boom)
+                                       link_scales=config.scales(), boom=config.boom, bed=bed)
     if config.boom.model == "rigid":
         state, applied = plant.get_state_output_port(), plant.get_applied_generalized_force_input_port()
     else:
@@ -170,26 +171,35 @@ def add_force_sensor(builder, plant, state, tau_filter: float, dt: float, noise:
     builder.Connect(state, sensor.GetInputPort("state"))
     at_rest = sensor.at_rest()
     F_e = add_measurement(builder, sensor.get_output_port(), [noise] * 3, 0, dt, duration, seed, "force_measurement")
-    if tau_filter > 0:
-        a = 1.0 - np.exp(-dt / tau_filter)
-        filt = _named(builder, LinearSystem((1 - a) * np.eye(3), a * np.eye(3), np.eye(3), np.zeros((3, 3)), dt),
-                      "force_filter")
-        builder.Connect(F_e, filt.get_input_port())
-        F_e = filt.get_output_port()
-        if initial_states is not None:
-            initial_states.append((filt, at_rest))
+    F_e = add_sensor_filter(builder, F_e, tau_filter, dt, at_rest, initial_states, "force_filter")
     return add_measurement(builder, F_e, [0.0] * 3, delay_steps, dt, duration, seed, "force_measurement",
                            at_rest, initial_states)
 
 
-def add_impedance(builder, config, dt: float, plan, F_e):
+def add_sensor_filter(builder, signal, tau_filter: float, dt: float, at_rest, initial_states: list | None, name: str):
+    """A force sensor's first-order low-pass filter of time constant ``tau_filter`` [s] (exact at ``dt``)
+    on ``signal`` as a C++ discrete LinearSystem, starting at ``at_rest`` (appended to
+    ``initial_states``).  Returns the filtered port (``signal`` itself when ``tau_filter`` is 0)."""
+    if tau_filter <= 0:
+        return signal
+    n = len(at_rest)
+    a = 1.0 - np.exp(-dt / tau_filter)
+    filt = _named(builder, LinearSystem((1 - a) * np.eye(n), a * np.eye(n), np.eye(n), np.zeros((n, n)), dt), name)
+    builder.Connect(signal, filt.get_input_port())
+    if initial_states is not None:
+        initial_states.append((filt, np.asarray(at_rest, float)))
+    return filt.get_output_port()
+
+
+def add_impedance(builder, config, dt: float, plan, F_e, F_I=None):
     """Eqs. (12)-(13): the impedance filter as a discrete C++ LinearSystem (exact zero-order hold).
 
-    Inputs from the plan (x_r, xdot_r, xddot_r, F_I = F_d) and the sensor (F_e).
+    Inputs from the plan (x_r, xdot_r, xddot_r, F_I = F_d, or the port ``F_I``: the place task's
+    contact reference) and the sensor (F_e).
     Returns ports x_d, xdot_d, xddot_d (6) and offset (3, m: x_d - x_r).
     """
     u = _named(builder, Multiplexer([6, 6, 6, 3, 3]), "impedance_inputs")
-    for i, port in enumerate((plan.x_r, plan.xdot_r, plan.xddot_r, plan.F_d, F_e)):
+    for i, port in enumerate((plan.x_r, plan.xdot_r, plan.xddot_r, plan.F_d if F_I is None else F_I, F_e)):
         builder.Connect(port, u.get_input_port(i))
     A, B, C, D = impedance_state_space(config.M_d, config.B_d, config.K_d, dt)
     imp = _named(builder, LinearSystem(A, B, C, D, dt), "impedance")
@@ -198,6 +208,12 @@ def add_impedance(builder, config, dt: float, plan, F_e):
     builder.Connect(imp.get_output_port(), out.get_input_port())
     return SimpleNamespace(**{name: out.get_output_port(i)
                               for i, name in enumerate(("x_d", "xdot_d", "xddot_d", "offset"))})
+
+
+def add_zero(builder, size: int, name: str):
+    """A C++ ConstantVectorSource of ``size`` zeros.  Returns its port."""
+    from pydrake.systems.primitives import ConstantVectorSource
+    return _named(builder, ConstantVectorSource(np.zeros(size)), name).get_output_port()
 
 
 def add_force_loop(builder, K_fp: float, F_d, F_e):
@@ -210,16 +226,19 @@ def add_force_loop(builder, K_fp: float, F_d, F_e):
     return gain.get_output_port()
 
 
-def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None):
+def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None, S=None):
     """Eqs. (14)-(24): the sliding-mode position loop ``controller`` (a SlidingModeController).
 
     Its periodic update also does eq. 26 with the Jacobian it has just computed: in task space when
     the controller has a task mixing (it then reads F_f and F_d and returns the whole command tau), or
     on joints by mapping F_f (tau_f = J_v^T F_f, mixed by ``add_mixer``).  Its held outputs are one
     state port that Drake reads without a Python call.
+    ``S``: the task selection's port (6), for a controller that reads it (the place supervisor's).
     Returns ports s (6) and either tau (6, task mixing) or tau_p (6) and, with F_f, tau_f (6).
     """
     smc = _named(builder, controller, "position_loop")
+    if S is not None:
+        builder.Connect(S, smc.GetInputPort("task_selection"))
     for name in ("x_d", "xdot_d", "xddot_d"):
         builder.Connect(getattr(x_d, name), smc.GetInputPort(name))
     builder.Connect(state, smc.GetInputPort("state"))

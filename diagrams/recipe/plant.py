@@ -110,14 +110,15 @@ def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, link_scale
 
 
 def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP,
-               payload_mass: float | None = None, link_scales=None, boom=None):
+               payload_mass: float | None = None, link_scales=None, boom=None, bed=None):
     """Adds the arm and its payload to ``builder`` (a new one when None).
 
     ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.  ``payload_mass`` [kg]
     is the simulated payload (None: the URDF's 407.7 kg, 4000 N); ``link_scales`` multiplies each
     moving link's mass and inertia (MOVING_LINKS order; rigid arm only).  ``boom``: a
     ``boom.BoomConfig``; None or model "rigid" is the rigid arm, "flexible" adds the bending hinges
-    (the plant's state then has ``boom.num_extra_states`` more entries).
+    (the plant's state then has ``boom.num_extra_states`` more entries).  ``bed``: a
+    ``bed.BedConfig``: the truck bed on the world and the load's feet, in compliant point contact.
     Returns (builder, plant, scene_graph); the plant is finalized.
     """
     builder = builder or DiagramBuilder()
@@ -132,6 +133,9 @@ def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT
         add_flexible_arm(plant, payload_mass, boom)
     else:
         add_arm(plant, payload_mass, link_scales)
+    if bed is not None:
+        from heavyarm.diagrams.recipe.bed import add_bed
+        add_bed(plant, bed)
     plant.Finalize()
     return builder, plant, scene_graph
 

@@ -1,0 +1,22 @@
+# Placing the load on a truck bed (issue 13; docs/contact.md): the paper's arm, controllers and
+# disturbance, on a task with contact.
+base: paper
+name: place
+description: >-
+  Put the 4000 N load down on a rubber-topped truck bed and press it with 2000 N: approach under
+  position control to 0.2 m above the bed (5 s), descend on the lift alone and creep at 5 mm/s to the
+  touch; the supervisor detects the contact from the compensated wrist sensor (200 N for 5 ms) and
+  switches z to force control (eq. 25 on the contact force, eq. 26 in task space), the set point
+  ramps to 2000 N over 1 s, holds, ramps back to 0 and the load is lifted off at 14 s.  x, y and
+  the tool yaw stay under position control throughout.  The plan itself ends 10 mm below the touch,
+  which is what the position-only computed torque presses to.  Wrist sensor noise 20 N (std, per
+  axis) before its 50 Hz filter.
+duration: 17.0
+trajectory:
+  # from the paper's start to the load hovering 0.2 m above the bed (lift 0.55 m; reach y = 17.3 m)
+  q_end: [0.55, 3.141592653589793, -1.5707963267948966, 4.0, 12.0, -1.5707963267948966]
+  plan_duration: 5.0
+plant: {sensors: {force_noise: 20.0}}
+place:
+  enabled: true
+  bed: {center_x: 2.265, center_y: 17.3, height: -0.6}
