@@ -97,12 +97,15 @@ def synthetic_place(F_true, xy_rate=0.0, bias=0.0, ramp_down=0.0):
     tau = np.zeros((len(t), 6))
     tau[:, 2] = np.where((phase == 2) | (phase == 3), 100 * np.sin(2 * np.pi * 10 * t), 0.0)
     state = np.zeros((len(t), 12))
+    x_r = np.zeros((len(t), 6))
+    x_r[:, 2] = 0.98
     contact = np.c_[F, F_est, F_set, pen, phase]
     x_tool = np.c_[10.0 + xy_rate * np.clip(t - 2, 0, 4), np.full_like(t, 5.0), np.full_like(t, 1.0)]
-    signals = {"contact": contact, "tau": tau, "state": state, "x_tool": x_tool,
+    signals = {"contact": contact, "tau": tau, "state": state, "x_tool": x_tool, "x_r": x_r,
                "F_contact": np.c_[0 * F, 0 * F, F]}
     columns = {"contact": ("F_true", "F_est", "F_set", "penetration", "phase"), "tau": tuple(f"q{i}" for i in range(1, 7)),
-               "x_tool": ("x", "y", "z"), "F_contact": ("x", "y", "z")}
+               "x_tool": ("x", "y", "z"), "F_contact": ("x", "y", "z"),
+               "x_r": ("x", "y", "z", "theta_x", "theta_a", "sigma")}
     units = {"contact": ("N", "N", "N", "m", "1"), "tau": ("N",) * 6, "x_tool": ("m",) * 3, "F_contact": ("N",) * 3}
     return RunResult("place", "ipsmc", t, signals, columns, units, np.full(6, 1e6))
 
@@ -123,6 +126,8 @@ def test_contact_metrics_of_a_synthetic_run():
     assert m.rise_time == pytest.approx(TAU * np.log(9), abs=2 * DT)
     assert m.settling_time == pytest.approx(4.1 - 2.0, abs=2 * DT)
     assert m.losses == 1 and m.loss_time == pytest.approx(0.1, abs=2 * DT)
+    assert m.first_loss == pytest.approx(4.0 - 2.0, abs=2 * DT)      # the gap at 4 s, 2 s after the touch
+    assert m.z_error_end == pytest.approx(1.0 - 0.98)                 # tool z 1.0 against the plan's 0.98
     assert m.ss_error_max == pytest.approx(F_SET, rel=1e-6)
     assert m.estimate_bias == pytest.approx(40.0)
     assert m.xy_drift == pytest.approx(0.008, abs=1e-5)

@@ -49,8 +49,11 @@ def test_verdicts_say_which_regulates_bounces_or_overloads(place_runs):
     _, runs = place_runs
     v = {n: place_report.verdict(cm.contact_metrics(r)) for n, r in runs.items()}
     assert v["ipsmc"] == "regulates"
-    assert "loses contact once" in v["power"] and not v["power"].startswith("regulates")
-    assert "overloads the load (1.6 x the set point)" in v["computed_torque"]
+    # 50 ms off the bed in a 300 ms plateau is 2000 sqrt(1/6) = 816 N RMS; 0.3 s after the touch: not the impact
+    assert v["power"] == "does not regulate within 5 %; bounces off the bed (once, 50 ms)"
+    assert v["computed_torque"] == "does not regulate within 5 %; overloads the load (1.6 x the set point)"
+    m = dataclasses.replace(cm.contact_metrics(runs["ipsmc"]), losses=1, loss_time=0.02, first_loss=0.03)
+    assert place_report.verdict(m) == "regulates; bounces off the bed at the impact (once, 20 ms)"
 
 
 def test_the_place_report_has_the_force_sections_and_not_the_paper_claims(place_runs, place_folder):
@@ -66,7 +69,7 @@ def test_the_place_report_has_the_force_sections_and_not_the_paper_claims(place_
     assert "| 1, 0.050 |" in rows["power"] and "| 60.0 |" in rows["computed_torque"]
     assert "0.400 s contact: F_est 212 N > threshold 200 N; 0.400 s selection: z -> force" in md
     assert "off by -150 N, so regulating the estimate does not regulate the true force" in md
-    for f in ("fig_place_force.png", "fig_place_force_contact.png", "fig_place_z.png", "fig_place_penetration.png"):
+    for f in ("fig_place_force.png", "fig_place_impact.png", "fig_place_z.png", "fig_place_penetration.png"):
         assert (place_folder / "figures" / f).stat().st_size > 1000 and f"(figures/{f})" in md
     html = (place_folder / "report.html").read_text()
     assert html.count("data:image/png;base64,") == md.count("](figures/")
@@ -78,6 +81,8 @@ def test_contact_metrics_json_is_recomputed_from_the_saved_series(place_folder):
     for name, d in stored.items():
         r = report.load_series(place_folder / f"series_{name}.npz")
         assert cm.contact_metrics(r).to_dict() == d
+        (t, name, detail) = r.events[0]             # the events survive the series file
+        assert t == pytest.approx(PHASE_STARTS[1], abs=1e-3) and (name, detail) == ("contact", "F_est 212 N > threshold 200 N")
     csv = (place_folder / "contact_metrics.csv").read_text().splitlines()
     assert csv[0].startswith("controller,touched,") and len(csv) == 1 + len(stored)
 
@@ -91,13 +96,13 @@ def test_a_variant_is_compared_with_the_nominal_place_beside_it(place_runs, plac
     assert "## Against the nominal place" in md and "nominal / this variant" in md
     section = md.split("## Against the nominal place")[1].split("\n## ")[0]
     (row,) = [line for line in section.splitlines() if line.startswith("| power |")]
-    assert "| 1 / 1 |" in row and "loses contact once" in row
+    assert "| 1 / 1 |" in row and "bounces off the bed" in row
 
 
 def test_the_terminal_summary_lists_the_force_metrics(place_runs):
     _, runs = place_runs
     text = report.summary_table(runs)
-    assert "verdict" in text and "regulates" in text and "loses contact once" in text
+    assert "verdict" in text and "regulates" in text and "bounces off the bed (once, 50 ms)" in text
 
 
 def test_the_contact_arrow_points_along_the_force_and_scales_with_it():

@@ -64,6 +64,12 @@ def force_settling_time(t: np.ndarray, F: np.ndarray, F_ref: float, share: float
     return settling_time(F - F_ref, t, share * F_ref)
 
 
+def loss_starts(t: np.ndarray, F: np.ndarray, touch: float = TOUCH_FORCE) -> np.ndarray:
+    """The times [s] at which each maximal run of samples with ``F`` at or below ``touch`` begins."""
+    off = F <= touch
+    return t[np.flatnonzero(off & ~np.concatenate(([False], off[:-1])))]
+
+
 def contact_losses(t: np.ndarray, F: np.ndarray, touch: float = TOUCH_FORCE) -> tuple[int, float]:
     """(count, total time [s]) of the stretches where ``F`` is at or below ``touch`` (the load is off the
     bed).  Each maximal run of off-bed samples is one loss, including one that starts at t[0] or runs to
@@ -71,9 +77,8 @@ def contact_losses(t: np.ndarray, F: np.ndarray, touch: float = TOUCH_FORCE) -> 
     off = F <= touch
     if not off.any():
         return 0, 0.0
-    starts = np.flatnonzero(off & ~np.concatenate(([False], off[:-1])))
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
-    return int(starts.size), float(off.sum() * dt)
+    return int(loss_starts(t, F, touch).size), float(off.sum() * dt)
 
 
 def xy_drift(xy: np.ndarray) -> float:
@@ -117,10 +122,12 @@ class ContactMetrics:
     losses: int | None             # stretches with F_true <= TOUCH_FORCE in the window from its first touch while
                                    # F_set >= RISE[0] F_hold after the ramp up (1 for the whole window: never touched)
     loss_time: float | None
+    first_loss: float | None       # s after the first touch when the first loss begins (None: no loss)
     xy_drift: float | None         # max |xy - xy at contact detection| of the tool inside the window
     penetration_max: float         # the bed's deepest penetration over the run
     tv_per_s: float | None         # summed total variation of the actuator forces per second in the window [N/s, N m/s]
     hf_share: float | None         # mean share over the actuators of power above 5 Hz in the window
+    z_error_end: float | None = None   # tool z - plan z at the run's last sample (after lift-off: back on the plan?)
 
     def to_dict(self) -> dict:
         """Plain data for contact_metrics.json (inf is written as the string "inf")."""
@@ -153,7 +160,7 @@ def contact_metrics(result) -> ContactMetrics:
     lift = np.flatnonzero(phase == LIFT)
     first = lambda mask: float(t[np.flatnonzero(mask)[0]]) if mask.any() else None   # noqa: E731
     none = dict(overshoot_pct=None, rise_time=None, settling_time=None, losses=None, loss_time=None,
-                xy_drift=None, tv_per_s=None, hf_share=None)
+                first_loss=None, xy_drift=None, tv_per_s=None, hf_share=None)
     if window.any():
         # the window from the contact detection to lift-off, contiguous (a later return to phase 2 or 3
         # after lift-off would be a second placement, which the scenario does not do)
@@ -169,6 +176,8 @@ def contact_metrics(result) -> ContactMetrics:
         end = int(asks[-1]) + 1 if asks.size else len(tw)
         n, lost = (contact_losses(tw[on[0]:end], Fw[on[0]:end]) if on.size and on[0] < end
                    else (1, float(tw[-1] - tw[0])))
+        starts = loss_starts(tw[on[0]:end], Fw[on[0]:end]) if on.size and on[0] < end else tw[:1]
+        none["first_loss"] = float(starts[0] - t_touch) if starts.size else None
         none.update(losses=n, loss_time=lost, xy_drift=xy_drift(result.tool_position()[k0:k1, :2]),
                     tv_per_s=float(sum(total_variation_rate(tau[:, i], tw) for i in range(tau.shape[1]))),
                     hf_share=float(np.mean([high_frequency_share(tau[:, i], dt) for i in range(tau.shape[1])])))
@@ -182,4 +191,6 @@ def contact_metrics(result) -> ContactMetrics:
         bias = float(np.mean(F_est[plateau] - F_true[plateau]))
     return ContactMetrics(touched, t_touch if touched else None, first(phase >= RAMP), first(phase == LIFT), F_hold,
                           peak, float(np.max(F_true)) if len(t) else 0.0, ss_error_rms=ss_rms, ss_error_max=ss_max,
-                          estimate_bias=bias, penetration_max=float(np.max(pen)) if len(t) else 0.0, **none)
+                          estimate_bias=bias, penetration_max=float(np.max(pen)) if len(t) else 0.0,
+                          z_error_end=float(-result.tracking_error("z")[-1]) if "x_r" in result and len(t) else None,
+                          **none)

@@ -19,11 +19,14 @@ from heavyarm.diagrams.experiment.contact_metrics import (HOLD, IMPACT_WINDOW, L
 from heavyarm.diagrams.experiment.playback import color_of
 
 OVERLOAD = 1.5          # a peak above 150 % of the hold set point is called an overload (a project threshold)
+BOUNCE_WINDOW = 0.1     # s: a loss starting this soon after the first touch is a bounce "at the impact"
 REGULATED = 0.05        # regulates: settles within 5 % and its steady-state RMS error is within 5 % of the set point
 PHASE_SHADE = {0: "1.0", 1: "0.93", RAMP: "0.85", HOLD: "0.78", LIFT: "0.93"}   # grey levels of the phase bands
 PAPER_SECTIONS = ("name", "description", "duration", "time_step", "seed", "plant", "controller_model", "trajectory",
                   "disturbance", "impedance", "sliding_mode", "force", "baselines")
 METRICS_FILE = "contact_metrics.json"
+IMPACT_ZOOM = (0.05, 0.3)   # s before and after the first touch shown in the impact figure
+PLAYBACK_FPS = 10.0         # frames per second of a place playback: 17 s of five arms in about 2.5 MB
 PLAYBACK_NOTE = ("The bed stands beside each arm (brown); the green arrow is the bed's logged force on the load "
                  "(`F_contact`, world frame), drawn from the bed's surface under the tool, 1 m per kN, as Drake's "
                  "ContactVisualizer draws a point contact (the replay does not simulate, so the arrow is set from the "
@@ -55,27 +58,32 @@ def _f(x, fmt=".3g", scale=1.0, none="-") -> str:
 
 HEAD = ["controller", "status", "F_hold [N]", "impact peak [N]", "max F [N]", "overshoot [%]", "rise 10-90 % [s]",
         "settling 5 % [s]", "steady-state error RMS / max [N]", "estimate bias [N]", "contact losses (count, s)",
-        "xy drift [mm]", "max penetration [mm]", "TV in contact [kN/s]", "HF share in contact", "verdict"]
+        "xy drift [mm]", "max penetration [mm]", "TV in contact [kN/s]", "HF share in contact",
+        "z - z_r at the end [mm]", "verdict"]
+
+
+def regulates(m: ContactMetrics) -> bool:
+    """Settled within SETTLE_SHARE of the set point and a steady-state RMS error within REGULATED of it."""
+    settled = m.settling_time is not None and np.isfinite(m.settling_time)
+    return bool(settled and m.ss_error_rms is not None and m.F_hold and m.ss_error_rms <= REGULATED * m.F_hold)
 
 
 def verdict(m: ContactMetrics) -> str:
-    """One phrase per run from its metrics, thresholds stated in the report: no contact; lost contact
-    (bounces); overload (peak above OVERLOAD x the set point); regulates (settled, steady-state RMS within
-    REGULATED of the set point, no loss); otherwise 'does not regulate within 5 %'."""
+    """One phrase per run from its metrics, thresholds stated in the report: whether the force is
+    regulated (``regulates``), whether the load leaves the bed (at the impact: within IMPACT_WINDOW of
+    the first touch: within BOUNCE_WINDOW), and whether the largest force overloads the load (above OVERLOAD x the set point)."""
     if not m.touched:
         return "never touches the bed"
     if m.F_hold is None or m.t_contact is None:
         return "touches, but no force-control phase"
-    words = []
+    words = ["regulates" if regulates(m) else "does not regulate within 5 %"]
     if m.losses:
-        words.append(f"loses contact {m.losses} times" if m.losses > 1 else "loses contact once")
+        where = (" at the impact" if m.first_loss is not None and m.first_loss <= BOUNCE_WINDOW and m.losses == 1
+                 else "")
+        words.append(f"bounces off the bed{where} ({'once' if m.losses == 1 else f'{m.losses} times'}, "
+                     f"{1e3 * m.loss_time:.0f} ms)")
     if m.F_max > OVERLOAD * m.F_hold:
         words.append(f"overloads the load ({m.F_max / m.F_hold:.2g} x the set point)")
-    settled = m.settling_time is not None and np.isfinite(m.settling_time)
-    if settled and not m.losses and m.ss_error_rms is not None and m.ss_error_rms <= REGULATED * m.F_hold:
-        words.insert(0, "regulates")
-    else:
-        words.append("does not regulate within 5 %" if m.ss_error_rms is not None else "no hold phase")
     return "; ".join(words)
 
 
@@ -88,7 +96,8 @@ def metrics_rows(results: dict, cms: dict) -> list[list[str]]:
                      _f(m.F_max, ".0f"), _f(m.overshoot_pct, ".1f"), _f(m.rise_time, ".3f"), _f(m.settling_time, ".3f"),
                      f"{_f(m.ss_error_rms, '.1f')} / {_f(m.ss_error_max, '.1f')}", _f(m.estimate_bias, "+.1f"),
                      "-" if m.losses is None else f"{m.losses}, {m.loss_time:.3f}", _f(m.xy_drift, ".3g", 1e3),
-                     _f(m.penetration_max, ".3g", 1e3), _f(m.tv_per_s, ".4g", 1e-3), _f(m.hf_share, ".3f"), verdict(m)])
+                     _f(m.penetration_max, ".3g", 1e3), _f(m.tv_per_s, ".4g", 1e-3), _f(m.hf_share, ".3f"),
+                     _f(m.z_error_end, "+.2f", 1e3), verdict(m)])
     return rows
 
 
@@ -112,12 +121,13 @@ def definitions_md() -> list[str]:
             f"{TOUCH_FORCE:g} N in the window from its first touch until the set point, ramping back down, falls below "
             f"{100 * RISE[0]:g} % of F_hold. xy drift: largest horizontal distance of the tool "
             "point from where it was at the contact detection, in the window. TV and HF share: the actuators' summed "
-            "total variation per second and mean share of power above 5 Hz, in the window.",
+            "total variation per second and mean share of power above 5 Hz, in the window. z - z_r at the end: the "
+            "tool's height against the plan's at the last sample (after lift-off, back on the plan or not).",
             "",
             f"Verdicts (project thresholds, not the paper's): 'regulates' when the force settles within "
-            f"{100 * REGULATED:g} %, its steady-state RMS error is within {100 * REGULATED:g} % of F_hold and it never "
-            f"loses contact; 'overloads' when the largest force exceeds {OVERLOAD:g} x F_hold; 'loses contact' "
-            "(bounces) for any loss.", ""]
+            f"{100 * SETTLE_SHARE:g} % and its steady-state RMS error is within {100 * REGULATED:g} % of F_hold; "
+            f"'bounces off the bed' for any contact loss ('at the impact' when it starts within {BOUNCE_WINDOW:g} s of "
+            f"the first touch); 'overloads' when the largest force exceeds {OVERLOAD:g} x F_hold.", ""]
 
 
 def events_md(results: dict) -> list[str]:
@@ -138,7 +148,8 @@ def events_md(results: dict) -> list[str]:
 
 
 def shows_md(results: dict, cms: dict) -> list[str]:
-    """What the simulation shows, one sentence per controller from its metrics, and the paper's scheme."""
+    """What the simulation shows: one sentence per controller from its metrics, then what they say about
+    the paper's hybrid scheme (every number from the table; the reading of eq. 25-26 stated)."""
     lines = ["## What the simulation shows", ""]
     for n, m in cms.items():
         r = results[n]
@@ -147,33 +158,79 @@ def shows_md(results: dict, cms: dict) -> list[str]:
         if not m.touched:
             lines.append(f"- **{n}** never touches the bed.")
             continue
-        parts = [f"first touch at {m.t_touch:.3f} s with an impact peak of {m.impact_peak:.0f} N"]
-        if m.F_hold:
-            parts.append(f"{100 * m.impact_peak / m.F_hold:.0f} % of the {m.F_hold:.0f} N set point")
+        parts = [f"first touch at {m.t_touch:.3f} s, impact peak {m.impact_peak:.0f} N"
+                 + (f" ({100 * m.impact_peak / m.F_hold:.0f} % of the {m.F_hold:.0f} N set point)" if m.F_hold else "")]
+        if m.t_contact is not None:
+            parts.append(f"contact detected {1e3 * (m.t_contact - m.t_touch):.0f} ms after the touch")
+        if m.losses:
+            parts.append(f"the load leaves the bed {m.losses} time(s), {1e3 * m.loss_time:.0f} ms in all, the first "
+                         f"{1e3 * m.first_loss:.0f} ms after the touch")
         if m.ss_error_rms is not None:
             parts.append(f"in the hold the true force is off its set point by {m.ss_error_rms:.1f} N RMS "
-                         f"(max {m.ss_error_max:.1f} N)")
+                         f"(max {m.ss_error_max:.1f} N)" + (f", settled within 5 % {m.settling_time:.2f} s after the "
+                                                            "detection" if regulates(m) else ""))
         if m.estimate_bias is not None and m.F_hold and abs(m.estimate_bias) > 0.02 * m.F_hold:
             parts.append(f"the wrist sensor's estimate is off by {m.estimate_bias:+.0f} N, so regulating the estimate "
                          "does not regulate the true force")
-        if m.losses:
-            parts.append(f"the load leaves the bed {m.losses} time(s) ({1e3 * m.loss_time:.0f} ms in all)")
         if m.xy_drift is not None:
             parts.append(f"the tool drifts {1e3 * m.xy_drift:.3g} mm horizontally while in contact")
+        if m.z_error_end is not None and abs(m.z_error_end) > 1e-3:
+            parts.append(f"after lift-off it ends {1e3 * m.z_error_end:+.1f} mm from the plan's height")
         lines.append(f"- **{n}**: {'; '.join(parts)}. Verdict: {verdict(m)}.")
-    hybrid = [n for n in ("ipsmc", "power", "sign") if n in cms]
-    regul = [n for n in hybrid if verdict(cms[n]).startswith("regulates")]
-    if hybrid:
-        lines += ["", "The paper's hybrid scheme (eq. 25 on the contact force, eq. 26 selecting force control along "
-                  f"z once contact is detected): {len(regul)} of its {len(hybrid)} reaching laws regulate the contact "
-                  f"force by the thresholds above ({', '.join(regul) or 'none'})."]
-        if "computed_torque" in cms and cms["computed_torque"].F_hold:
-            ct = cms["computed_torque"]
-            lines.append(f"A pure position controller commanding a point below the surface (computed_torque) presses "
-                         f"with {ct.F_max:.0f} N at most and an RMS deviation of {_f(ct.ss_error_rms, '.0f')} N from the "
-                         "set point in the hold: its force is the servo's stiffness times the commanded depth, not a "
-                         "regulated quantity.")
+    lines += [""] + scheme_md(cms)
     return lines + [""]
+
+
+def scheme_md(cms: dict) -> list[str]:
+    """What the runs say about the paper's hybrid scheme, from the metrics of ``cms``."""
+    hybrid = [n for n in ("ipsmc", "power", "sign") if n in cms and cms[n].touched and cms[n].F_hold]
+    if not hybrid:
+        return ["No hybrid run (ipsmc, power, sign) touched the bed with a force phase, so the paper's scheme is "
+                "not evaluated on this task."]
+    ms = [cms[n] for n in hybrid]
+    regul = [n for n in hybrid if regulates(cms[n])]
+    F_hold = ms[0].F_hold
+    out = [f"- The paper's hybrid scheme (eq. 25 on the compensated wrist estimate of the contact force, eq. 26 in "
+           f"task space switching z to force control at the contact detection): {len(regul)} of its {len(hybrid)} "
+           f"reaching laws regulate the contact force within 5 % ({', '.join(regul) or 'none'})."]
+    if len(ms) > 1:
+        spread = max(m.ss_error_rms for m in ms if m.ss_error_rms is not None) - \
+            min(m.ss_error_rms for m in ms if m.ss_error_rms is not None)
+        out.append(f"- The reaching laws barely differ in the force: steady-state RMS errors within {spread:.1f} N of "
+                   f"each other, impact peaks {' / '.join(f'{m.impact_peak:.0f}' for m in ms)} N "
+                   f"({' / '.join(hybrid)}). Under this reading z is force-controlled by eq. 25, which is the same "
+                   "for every law; the reaching law acts on the position axes (x, y, the tool's yaw) only.")
+        tv = {n: cms[n].tv_per_s for n in hybrid if cms[n].tv_per_s is not None}
+        if len(tv) > 1:
+            out.append("- Actuator activity in contact (summed total variation): "
+                       + ", ".join(f"{n} {v / 1e3:.4g} kN/s" for n, v in tv.items())
+                       + (f"; computed_torque {cms['computed_torque'].tv_per_s / 1e3:.4g} kN/s"
+                          if "computed_torque" in cms and cms["computed_torque"].tv_per_s is not None else "")
+                       + f". The share above 5 Hz is {' / '.join(f'{cms[n].hf_share:.2f}' for n in tv)} for the "
+                       "hybrid loops, whose force loop feeds the wrist sensor's filtered noise to the actuators.")
+    bounced = [n for n in hybrid if cms[n].losses and cms[n].first_loss is not None
+               and cms[n].first_loss <= BOUNCE_WINDOW]
+    if bounced:
+        m = cms[bounced[0]]
+        steady = [n for n in ("computed_torque", "impedance") if n in cms and cms[n].touched and cms[n].losses == 0]
+        out.append(f"- {', '.join(bounced)} leave the bed right after the impact ({bounced[0]}: "
+                   f"{1e3 * m.first_loss:.0f} ms after the touch, for {1e3 * m.loss_time:.0f} ms): the impact "
+                   f"(up to {m.impact_peak:.0f} N) is over before the contact detection, and there the set point "
+                   "starts its ramp at 0 N, so the force loop asks for almost no force just after the load has struck "
+                   "the bed; the ramp then presses it down again."
+                   + (f" {' and '.join(steady)}, which stay under position control, do not leave the bed." if steady
+                      else ""))
+    ct = cms.get("computed_torque")
+    if ct is not None and ct.F_hold and ct.ss_error_rms is not None:
+        out.append(f"- Computed torque (position only, its plan ending a stated depth below the touch) presses with "
+                   f"{ct.F_max:.0f} N at most, {ct.ss_error_rms:.0f} N RMS from the set point in the hold: its force "
+                   "is what its position gains make of the commanded depth, not a regulated quantity.")
+    im = cms.get("impedance")
+    if im is not None and im.F_hold and im.ss_error_rms is not None:
+        out.append(f"- The impedance (admittance) baseline presses with {im.F_max:.0f} N at most, {im.ss_error_rms:.0f} N "
+                   "RMS from the set point in the hold: the impedance filter yields to the force error but, without "
+                   "eq. 25's force loop, does not remove it.")
+    return out
 
 
 def nominal_md(out: Path, cms: dict, scenario) -> list[str]:
@@ -218,8 +275,30 @@ def task_md(scenario) -> list[str]:
             rows.append([f.name, str(value).replace("|", "/")])
     if not rows:
         return []
-    return ["## The task", "", "The contact task's fields as they ran (`scenario.yaml` holds every field; units in "
-            "`diagrams/experiment/scenario.py`).", "", _md_table(["field", "value"], rows), ""]
+    lines = ["## The task", "", "The contact task's fields as they ran (`scenario.yaml` holds every field; units in "
+             "`diagrams/experiment/scenario.py`).", "", _md_table(["field", "value"], rows), ""]
+    p = getattr(scenario, "place", None)
+    if p is None or not hasattr(p, "threshold"):
+        return lines
+    filt = scenario.force.sensor_filter
+    return lines + [
+        "How each controller meets the bed (the same plant, plan, bed, sensor, disturbance and seed for all):", "",
+        f"- The wrist force/torque sensor at the payload weld is compensated with the controllers' believed payload "
+        f"({scenario.controller_model.payload_weight:g} N, its gravity and inertia), filtered "
+        f"({'first order, ' + format(1e3 * filt, 'g') + ' ms' if filt > 0 else 'not filtered'}), with "
+        f"{scenario.plant.sensors.force_noise:g} N noise (std per axis) before the filter; its normal component is "
+        "F_est. The supervisor detects contact when F_est exceeds "
+        f"{p.threshold:g} N for {p.debounce} control periods, ramps the set point to {p.force:g} N over "
+        f"{p.ramp_time:g} s, holds, ramps it back to 0 and lifts off at {p.lift_time:g} s.",
+        "- **ipsmc, power, sign** (hybrid): eq. 25, `F_f = F_d + K_fp (F_d - F_e)`, on the compensated estimate with "
+        f"`F_d = [0, 0, -F_set]`, K_fp = {scenario.force.K_fp:g}; at the contact detection eq. 26's task-space "
+        "selection switches z to force control (x, y and the tool's yaw stay under position control, where the "
+        "reaching law acts) and back at lift-off.",
+        "- **impedance** (admittance baseline): the impedance filter of eqs. 12-13 driven by the same force error, on "
+        "a task-space computed torque; no force loop and no switch.",
+        f"- **computed_torque** (position only): the joint plan, which ends {1e3 * p.depth:g} mm below the touch; "
+        "it uses no force measurement, so the force it presses with shows what a pure position controller produces.",
+        ""]
 
 
 def _shade(ax, t, phase):
@@ -266,25 +345,26 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
          "bed's true force on the load (solid), the compensated, filtered wrist sensor's estimate the force loop sees "
          f"(dashed), the set point (black); grey bands: the supervisor's phases ({phases}; darker = ramp, hold).")
 
-    fig, axs = plt.subplots(len(runs), 1, figsize=(10, 1.9 * len(runs) + 0.6), sharex=True, squeeze=False)
+    fig, axs = plt.subplots(len(runs), 1, figsize=(10, 1.9 * len(runs) + 0.6), squeeze=False)
     for ax, (n, r) in zip(axs[:, 0], runs.items()):
-        ph = np.rint(col(r, "phase"))
-        window = (ph == RAMP) | (ph == HOLD)
-        if not window.any():
-            ax.set_title(f"{n}: no contact window", fontsize=9)
+        on = np.flatnonzero(col(r, "F_true") > TOUCH_FORCE)
+        if not on.size:
+            ax.set_title(f"{n}: never touches the bed", fontsize=9)
             continue
-        k0, k1 = np.flatnonzero(window)[[0, -1]]
-        sl = slice(max(0, k0 - int(0.5 / max(np.median(np.diff(r.t)), 1e-9))), min(len(r.t), k1 + 1))
-        _shade(ax, r.t[sl], ph[sl])
-        ax.plot(r.t[sl], col(r, "F_set")[sl] / 1e3, "k-", lw=1.2)
-        ax.plot(r.t[sl], col(r, "F_true")[sl] / 1e3, color=color_of(n), lw=1.0)
-        ax.plot(r.t[sl], col(r, "F_est")[sl] / 1e3, color=color_of(n), lw=1.0, ls="--")
-        ax.set_ylabel("F [kN]", fontsize=8)
-        ax.set_title(f"{n}: from 0.5 s before the contact detection to lift-off", fontsize=9)
+        t0 = r.t[on[0]]
+        sl = (r.t >= t0 - IMPACT_ZOOM[0]) & (r.t <= t0 + IMPACT_ZOOM[1])
+        _shade(ax, r.t[sl] - t0, np.rint(col(r, "phase"))[sl])
+        ax.plot(r.t[sl] - t0, col(r, "F_set")[sl], "k-", lw=1.2)
+        ax.plot(r.t[sl] - t0, col(r, "F_true")[sl], color=color_of(n), lw=1.0, marker=".", ms=2)
+        ax.plot(r.t[sl] - t0, col(r, "F_est")[sl], color=color_of(n), lw=1.0, ls="--")
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        ax.set_ylabel("F [N]", fontsize=8)
+        ax.set_title(f"{n}: first touch at {t0:.3f} s", fontsize=9)
         ax.tick_params(labelsize=7)
-    axs[-1, 0].set_xlabel("t [s]")
-    save(fig, "fig_place_force_contact.png", "The same forces zoomed to the contact window of each controller "
-         "(impact, ramp and hold).")
+    axs[-1, 0].set_xlabel("t - t at the first touch [s]")
+    save(fig, "fig_place_impact.png", f"The impact: the forces from {1e3 * IMPACT_ZOOM[0]:g} ms before each controller's "
+         f"first touch to {1e3 * IMPACT_ZOOM[1]:g} ms after it (F_true solid with a dot per control period, F_est "
+         "dashed, F_set black; the shade darkens at the contact detection).")
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for n, r in runs.items():

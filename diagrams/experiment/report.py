@@ -44,6 +44,8 @@ def save_series(result: RunResult, path: Path) -> None:
     (plain arrays only: it loads without pickle)."""
     extra = {k: json.dumps(getattr(result, k)) for k in ("lyapunov", "plan_check", "plan_end")
              if getattr(result, k) is not None}
+    if getattr(result, "events", None):     # the place supervisor's switches (issue 13)
+        extra["events"] = json.dumps([list(e) for e in result.events])
     labels = json.dumps({"columns": result.columns, "units": result.units})
     if result.velocity_limits is not None:
         extra["velocity_limits"] = result.velocity_limits
@@ -53,8 +55,10 @@ def save_series(result: RunResult, path: Path) -> None:
 def load_series(path: Path) -> RunResult:
     """A RunResult (signals, limits; no metrics) from a file of ``save_series``."""
     data = np.load(path, allow_pickle=False)
-    meta = ("t", "limits", "labels", "lyapunov", "plan_check", "plan_end", "velocity_limits")
+    meta = ("t", "limits", "labels", "lyapunov", "plan_check", "plan_end", "velocity_limits", "events")
     extra = {k: json.loads(str(data[k])) for k in meta[3:6] if k in data.files}
+    if "events" in data.files:
+        extra["events"] = [tuple(e) for e in json.loads(str(data["events"]))]
     if "velocity_limits" in data.files:
         extra["velocity_limits"] = data["velocity_limits"]
     labels = json.loads(str(data["labels"]))
@@ -713,7 +717,8 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
             place_report.write_metrics(cms, tmp)
         figs = (place_report.figures(results, tmp / "figures") if place else []) + _figures(results, scenario,
                                                                                            tmp / "figures")
-        playback_size = write_static_html(results, tmp / "playback.html", FPS, place_report.bed_of(scenario))
+        fps = place_report.PLAYBACK_FPS if place else FPS
+        playback_size = write_static_html(results, tmp / "playback.html", fps, place_report.bed_of(scenario))
         diverged = [f"- **{n}** diverged: {m.message}." for n, m in metrics.items() if not m.success]
         first = results[next(iter(results))]
         md = [f"# heavyarm: {scenario.name}", "", scenario.description.strip(), "",
@@ -732,7 +737,7 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
             md += _paper_results_md(results, scenario, metrics, out, diverged)
         md += ["## Playback", "",
                f"[playback.html](playback.html): every arm replaying its run side by side in Meshcat "
-               f"({FPS:g} frames per second, {playback_size / 1e6:.1f} MB, opens offline; Open Controls > "
+               f"({fps:g} frames per second, {playback_size / 1e6:.1f} MB, opens offline; Open Controls > "
                "Animations to play, pause and scrub). From the front arm back, 7 m apart: "
                f"{', '.join(f'{n} ({COLOR_NAMES.get(color_of(n), color_of(n))})' for n in results)}; each arm's "
                "orange parts are painted in its controller's colour. Black lines: the planned tool path; coloured: each "
