@@ -38,6 +38,22 @@ def _base():
         trajectory=dataclasses.replace(s.trajectory, q_init=q0, plan_duration=2.0))
 
 
+def _place_base():
+    """`place` started hovering 1 mm above the bed (its corner under the load, so one foot is on it and
+    moving the bed or changing its size changes what touches), with every phase inside a
+    short run: contact at about 0.06 s, the set point's ramp, the lift-off from 0.2 s."""
+    s = load_scenario("place")
+    q = list(s.trajectory.q_end)
+    bed = s.place.bed
+    over = {"trajectory.q_init": q, "trajectory.plan_duration": 0.01, "place.descend_duration": 0.05,
+            "place.creep_height": 0.0, "place.creep_speed": 0.05, "place.depth": 0.002, "place.ramp_time": 0.02,
+            "place.lift_time": 0.2, "place.lift_duration": 0.1, "place.bed.height": bed.height + (q[0] - 0.001 - 0.35)}
+    s = dataclasses.replace(load_scenario("place", overrides=over), duration=0.3)
+    # past validation, which wants the load over the bed: the bed's corner 0.2 m beyond the load's centre
+    s = _set(s, "place.bed.center_x", 2.265 - 0.2 + bed.size_x / 2)
+    return _set(s, "place.bed.center_y", 17.308 - 0.2 + bed.size_y / 2)
+
+
 CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be invalid or inert
     "duration": lambda v: T / 2,
     "time_step": lambda v: 5e-4,
@@ -66,6 +82,7 @@ CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be 
     "plant.sensors.delay_steps": lambda v: 2,
     "plant.actuators.time_constant": lambda v: 0.02,
     "plant.actuators.rate_limit": lambda v: 0.5,
+    "place.threshold": lambda v: 3000.0,            # above the touch's first force, which jumps past 260 N at once
 }
 FLEXIBLE_ONLY = ("plant.boom.damping_ratio", "plant.boom.youngs_modulus", "plant.boom.sizing_extension")
 JOINT_MIXING_ONLY = ("force.selection",)            # the joint selection acts only under joint mixing
@@ -95,6 +112,7 @@ def _differs(a, b):
 
 
 BASE = _base()
+PLACE_BASE = _place_base()
 KEYS = [k for k, _ in _leaves(BASE) if k not in LABELS]
 _CACHE = {}
 
@@ -112,6 +130,8 @@ def test_changing_the_field_changes_the_run(key):
         base = _set(BASE, "plant.boom.model", "flexible")
     if key in JOINT_MIXING_ONLY:
         base = _set(BASE, "force.mixing", "additive")
+    if key.startswith("place.") and key != "place.enabled":     # inert without the bed
+        base = PLACE_BASE
     value = dict(_leaves(base))[key]
     changed = _set(base, key, _changed(key, value))
     assert changed != base

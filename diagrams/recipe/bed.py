@@ -68,7 +68,7 @@ class PlaceConfig:
 
     BOUNDS = {"force": (0.0, 2e5, True, True, "N"), "ramp_time": (0.0, 100.0, True, True, "s"),
               "threshold": (1.0, 1e5, True, True, "N"), "debounce": (1, 1000, True, True, "periods"),
-              "descend_duration": (0.1, 100.0, True, True, "s"), "creep_height": (0.0, 1.0, True, True, "m"),
+              "descend_duration": (0.01, 100.0, True, True, "s"), "creep_height": (0.0, 1.0, True, True, "m"),
               "creep_speed": (1e-4, 0.5, True, True, "m/s"), "depth": (0.0, 0.2, True, True, "m"),
               "lift_time": (0.0, 3600.0, True, True, "s"), "lift_duration": (0.1, 100.0, True, True, "s")}
 
