@@ -68,18 +68,26 @@ class SupervisorParams:
     force_S: tuple              # task selection under force control (1 = position axis)
 
 
-STATE_SIZE = 4 + 6 + 3          # [phase, count, t_contact, F_set], S (6), F_d (3)
+STATE_SIZE = 4 + 6 + 3 + 1      # [phase, count, t_contact, F_set], S (6), F_d (3), z_offset
 
 
-def supervisor_step(state: np.ndarray, t: float, F_est: float, p: SupervisorParams) -> np.ndarray:
+def supervisor_step(state: np.ndarray, t: float, F_est: float, p: SupervisorParams, z_gap=None) -> np.ndarray:
     """One period of the supervisor: the phase machine approach -> descend -> ramp -> hold -> lift-off.
 
-    ``state`` = [phase, count, t_contact, F_set, S (6), F_d (3)] (``STATE_SIZE``).  Contact is
-    F_est > threshold for ``debounce`` consecutive periods of the descent; it switches the selection
-    to ``force_S`` and starts the set point's ramp.  From ``t_lift`` on the selection is position
-    again whatever happened (a descent that never touched lifts off too).
+    ``state`` = [phase, count, t_contact, F_set, S (6), F_d (3), z_offset] (``STATE_SIZE``).  Contact
+    is F_est > threshold for ``debounce`` consecutive periods of the descent; it switches the
+    selection to ``force_S`` and starts the set point's ramp.  From ``t_lift`` on the selection is
+    position again whatever happened (a descent that never touched lifts off too).
+
+    The switch back to position control is bumpless: under force control z went where the bed let
+    it, not where the plan (``depth`` below the touch) is, and a position loop handed the plan's z
+    would drive the load into the bed.  ``z_gap()`` (called only at that switch) returns the measured
+    tool z minus the reference z_d [m]; it is kept as ``z_offset``, added to z_d from then on, so
+    position control resumes from where the load is and follows the plan's lift from there.
     """
     phase, count, t_c = int(state[0]), int(state[1]), float(state[2])
+    was_force = phase in (RAMP, HOLD)
+    z_offset = float(state[13])
     if phase == APPROACH and t >= p.t_descend:
         phase = DESCEND
     if phase == DESCEND:
@@ -90,15 +98,17 @@ def supervisor_step(state: np.ndarray, t: float, F_est: float, p: SupervisorPara
         phase = HOLD
     if t >= p.t_lift:
         phase = LIFT
+        if was_force and z_gap is not None:
+            z_offset = float(z_gap())
     F_set = set_point(t, t_c, p.F_hold, p.ramp_time, p.t_lift) if phase in (RAMP, HOLD) else 0.0
     S = p.force_S if phase in (RAMP, HOLD) else POSITION_S
-    return np.concatenate([[phase, count, t_c, F_set], S, contact_reference(F_set)])
+    return np.concatenate([[phase, count, t_c, F_set], S, contact_reference(F_set), [z_offset]])
 
 
 def initial_supervisor_state() -> np.ndarray:
     """At rest in the approach: no contact yet (t_contact is read only once contact is detected), no set
     point, position control.  Every entry finite: the logs read the state through gains."""
-    return np.concatenate([[APPROACH, 0, 0.0, 0.0], POSITION_S, np.zeros(3)])
+    return np.concatenate([[APPROACH, 0, 0.0, 0.0], POSITION_S, np.zeros(3), [0.0]])
 
 
 def contact_events(t, phase, F_est, threshold: float, debounce: int, dt: float, force_axes=("z",),
@@ -132,22 +142,29 @@ class PlaceSupervisor(LeafSystem):
     """The place task's supervisor (issue 13 item 3): a periodic discrete phase machine
     (``supervisor_step``) on the contact force estimate.
 
-    Input:  F_est (1, N: the compensated wrist sensor's estimate of the normal force on the bed)
+    Inputs: F_est (1, N: the compensated wrist sensor's estimate of the normal force on the bed),
+            state (12: the measured joint state), x_d (6: the position loop's reference), the two
+            read only at the switch back to position control (``supervisor_step``'s z_gap)
     Output: state (``STATE_SIZE``: [phase, count, t_contact, F_set], the task selection S (6) of
-            eq. 26, the contact reference F_d (3, N) of eq. 25), held between updates
+            eq. 26, the contact reference F_d (3, N) of eq. 25, the z reference's offset [m]), held
+            between updates
     """
 
     def __init__(self, params: SupervisorParams, period: float):
         super().__init__()
         self._p = params
         self._F = self.DeclareVectorInputPort("F_est", 1)
+        self._state = self.DeclareVectorInputPort("state", 12)
+        self._x_d = self.DeclareVectorInputPort("x_d", 6)
         index = self.DeclareDiscreteState(initial_supervisor_state())
         self.DeclareStateOutputPort("state", index)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
     def _update(self, context, discrete_state):
+        def z_gap():
+            return kin.task_coordinates(self._state.Eval(context)[:6])[2] - self._x_d.Eval(context)[2]
         discrete_state.set_value(supervisor_step(context.get_discrete_state_vector().value(), context.get_time(),
-                                                 float(self._F.Eval(context)[0]), self._p))
+                                                 float(self._F.Eval(context)[0]), self._p, z_gap))
 
 
 class WristForceSensor(LeafSystem):

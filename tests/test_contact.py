@@ -168,6 +168,24 @@ def test_supervisor_detects_contact_after_the_debounce_and_ramps():
     assert events[1][0] == pytest.approx(t[k])
 
 
+def test_supervisor_switches_back_bumplessly():
+    """At the switch back to position control the supervisor keeps the measured gap z - z_d as the
+    z reference's offset (read once, at that switch only), and no offset without a force phase."""
+    calls = []
+
+    def gap():
+        calls.append(1)
+        return 0.0123
+    x = initial_supervisor_state()
+    for k in range(6000):
+        x = supervisor_step(x, k * 1e-3, 500.0 if k * 1e-3 > 2.0 else 0.0, P, gap)
+    assert x[0] == LIFT and x[13] == 0.0123 and len(calls) == 1
+    x = initial_supervisor_state()
+    for k in range(6000):
+        x = supervisor_step(x, k * 1e-3, 0.0, P, gap)
+    assert x[0] == LIFT and x[13] == 0.0 and len(calls) == 1
+
+
 def test_supervisor_without_contact_lifts_off_on_time():
     t, X = _run_supervisor(lambda t: 0.0)
     assert not np.any(X[:, 0] == RAMP) and np.all(X[t >= 5.0, 0] == LIFT) and np.all(X[:, 3] == 0.0)
@@ -233,6 +251,19 @@ def test_a_hybrid_controller_settles_at_the_set_point():
     k = combined_stiffness(s.place.bed.stiffness)
     pen = r.column("contact", "penetration")[hold]
     assert pen.min() >= np.mean(F_true) / (4 * k) * 0.999       # the deepest foot sinks at least the mean
+
+
+def test_lift_off_does_not_drive_the_load_into_the_bed():
+    """With a stiff position loop (Lambda = 40 1/s) the plan's z, 10 mm below the touch, would press
+    the load into the bed at the switch back to position control (54.7 kN measured without the
+    offset); the bumpless switch resumes from where the load is, so the force only falls after it."""
+    s = _short_place(**{"sliding_mode.Lambda": 40.0})
+    r = simulate(s, "ipsmc", duration=9.5)
+    assert r.success, r.message
+    after = r.t >= s.place.lift_time
+    assert r.column("contact", "F_true")[after].max() < 0.1 * s.place.force
+    hold = (r.t > 6.0) & (r.t < s.place.lift_time - s.place.ramp_time)
+    assert np.abs(r.column("contact", "F_true")[hold] - s.place.force).max() < 0.05 * s.place.force
 
 
 def test_position_control_alone_presses_what_its_stiffness_gives():

@@ -176,10 +176,13 @@ def add_wrist_sensor(builder, plant, state, m_model: float, tau_filter: float, d
 
 def add_supervisor(builder, params, dt: float, F_comp):
     """The place supervisor (``systems.contact.PlaceSupervisor``) on the compensated wrist force: its
-    estimate of the normal force on the bed is F_est = -F_comp,z (a C++ MatrixGain).
+    estimate of the normal force on the bed is F_est = -F_comp,z (a C++ MatrixGain).  Its ``state``
+    and ``x_d`` inputs (for the bumpless switch back to position control) are connected by
+    ``add_reference_offset``.
 
     Returns ports ``state`` (``contact.STATE_SIZE``), ``S`` (6: eq. 26's task selection), ``F_d``
-    (3, N: eq. 25's contact reference [0, 0, -F_set]) and ``F_est`` (1, N).
+    (3, N: eq. 25's contact reference [0, 0, -F_set]), ``z_offset`` (1, m) and ``F_est`` (1, N), and
+    the ``system``.
     """
     from pydrake.systems.primitives import Demultiplexer, MatrixGain
     from heavyarm.diagrams.recipe.parts import _named
@@ -187,11 +190,33 @@ def add_supervisor(builder, params, dt: float, F_comp):
     est = _named(builder, MatrixGain(np.array([[0.0, 0.0, -1.0]])), "contact_force_estimate")
     builder.Connect(F_comp, est.get_input_port())
     sup = _named(builder, PlaceSupervisor(params, dt), "place_supervisor")
-    builder.Connect(est.get_output_port(), sup.get_input_port())
-    split = _named(builder, Demultiplexer([4, 6, 3]), "supervisor_signals")
+    builder.Connect(est.get_output_port(), sup.GetInputPort("F_est"))
+    split = _named(builder, Demultiplexer([4, 6, 3, 1]), "supervisor_signals")
     builder.Connect(sup.get_output_port(), split.get_input_port())
     return SimpleNamespace(state=sup.get_output_port(), S=split.get_output_port(1), F_d=split.get_output_port(2),
-                           F_est=est.get_output_port())
+                           z_offset=split.get_output_port(3), F_est=est.get_output_port(), system=sup)
+
+
+def connect_supervisor(builder, supervisor, state, x_d) -> None:
+    """The supervisor's reading of the measured joint state and of the position loop's reference x_d
+    (6), for its bumpless switch back to position control."""
+    builder.Connect(state, supervisor.system.GetInputPort("state"))
+    builder.Connect(x_d, supervisor.system.GetInputPort("x_d"))
+
+
+def add_reference_offset(builder, supervisor, x_d):
+    """The supervisor's bumpless switch back to position control: x_d + [0, 0, z_offset, 0, 0, 0]
+    (C++ MatrixGain and Adder).  Returns the offset x_d port (6)."""
+    from pydrake.systems.primitives import Adder, MatrixGain
+    from heavyarm.diagrams.recipe.parts import _named
+    E = np.zeros((6, 1))
+    E[2, 0] = 1.0
+    lift = _named(builder, MatrixGain(E), "z_offset")
+    builder.Connect(supervisor.z_offset, lift.get_input_port())
+    add = _named(builder, Adder(2, 6), "x_d_offset")
+    builder.Connect(x_d, add.get_input_port(0))
+    builder.Connect(lift.get_output_port(), add.get_input_port(1))
+    return add.get_output_port()
 
 
 def add_contact_logs(builder, plant, state, F_comp, supervisor):

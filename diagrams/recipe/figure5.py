@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
@@ -194,8 +195,14 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
 
     if controller == "computed_torque":
         tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
+        if supervisor is not None:      # (the supervisor never switches this controller)
+            bed.connect_supervisor(builder, supervisor, state, plan.x_r)
     else:
         x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e, F_I=F_ref)
+        if supervisor is not None:
+            bed.connect_supervisor(builder, supervisor, state, x_d.x_d)
+            if controller in HYBRID:    # the selection switches back: z resumes position control from where it is
+                x_d = SimpleNamespace(**{**vars(x_d), "x_d": bed.add_reference_offset(builder, supervisor, x_d.x_d)})
         F_f = parts.add_force_loop(builder, s.force.K_fp, F_ref, F_e) if controller in HYBRID else None
         task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
         # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
