@@ -65,11 +65,12 @@ def test_two_gaps_are_two_losses_of_known_total_time():
 
 
 def test_impact_peak_is_the_largest_force_in_the_window_after_the_first_touch():
-    """A 6 kN spike 0.1 s after the touch at 1 s counts; one at 2 s (outside 0.5 s) does not."""
+    """A 6 kN spike 50 ms after the touch at 1 s counts; one at 1.2 s (outside 0.1 s) does not."""
+    assert cm.IMPACT_WINDOW == 0.1
     t = np.arange(0.0, 3.0, DT)
     F = np.where(t >= 1.0, 1000.0, 0.0)
-    F[np.argmin(abs(t - 1.1))] = 6000.0
-    F[np.argmin(abs(t - 2.0))] = 9000.0
+    F[np.argmin(abs(t - 1.05))] = 6000.0
+    F[np.argmin(abs(t - 1.2))] = 9000.0
     t0, peak = cm.impact_peak(t, F)
     assert t0 == pytest.approx(1.0, abs=DT) and peak == 6000.0
     assert cm.impact_peak(t, 0 * F) == (float("inf"), 0.0)

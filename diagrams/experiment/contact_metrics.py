@@ -27,7 +27,9 @@ from heavyarm.diagrams.experiment.metrics import high_frequency_share, settling_
 PHASES = ("approach", "descend", "force ramp", "hold", "lift-off")
 RAMP, HOLD, LIFT = 2, 3, 4
 TOUCH_FORCE = 1.0       # N: the load touches the bed when F_true exceeds this (below: rounding of the solver)
-IMPACT_WINDOW = 0.5     # s after the first touch in which the impact peak is taken
+# s after the first touch in which the impact peak is taken: the contact mode's half period is 28-70 ms
+# (7-18 Hz, docs/contact.md section 1), and in 0.1 s the set point's ramp adds at most a tenth of its value
+IMPACT_WINDOW = 0.1
 SETTLE_SHARE = 0.05     # settled: within 5 % of the set point
 RISE = (0.1, 0.9)       # rise time between 10 % and 90 % of the set point
 

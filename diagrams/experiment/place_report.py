@@ -19,7 +19,6 @@ from heavyarm.diagrams.experiment.contact_metrics import (HOLD, IMPACT_WINDOW, L
 from heavyarm.diagrams.experiment.playback import color_of
 
 OVERLOAD = 1.5          # a peak above 150 % of the hold set point is called an overload (a project threshold)
-BOUNCE_WINDOW = 0.1     # s: a loss starting this soon after the first touch is a bounce "at the impact"
 REGULATED = 0.05        # regulates: settles within 5 % and its steady-state RMS error is within 5 % of the set point
 PHASE_SHADE = {0: "1.0", 1: "0.93", RAMP: "0.85", HOLD: "0.78", LIFT: "0.93"}   # grey levels of the phase bands
 PAPER_SECTIONS = ("name", "description", "duration", "time_step", "seed", "plant", "controller_model", "trajectory",
@@ -71,14 +70,14 @@ def regulates(m: ContactMetrics) -> bool:
 def verdict(m: ContactMetrics) -> str:
     """One phrase per run from its metrics, thresholds stated in the report: whether the force is
     regulated (``regulates``), whether the load leaves the bed (at the impact: within IMPACT_WINDOW of
-    the first touch: within BOUNCE_WINDOW), and whether the largest force overloads the load (above OVERLOAD x the set point)."""
+    the first touch: within IMPACT_WINDOW), and whether the largest force overloads the load (above OVERLOAD x the set point)."""
     if not m.touched:
         return "never touches the bed"
     if m.F_hold is None or m.t_contact is None:
         return "touches, but no force-control phase"
     words = ["regulates" if regulates(m) else "does not regulate within 5 %"]
     if m.losses:
-        where = (" at the impact" if m.first_loss is not None and m.first_loss <= BOUNCE_WINDOW and m.losses == 1
+        where = (" at the impact" if m.first_loss is not None and m.first_loss <= IMPACT_WINDOW and m.losses == 1
                  else "")
         words.append(f"bounces off the bed{where} ({'once' if m.losses == 1 else f'{m.losses} times'}, "
                      f"{1e3 * m.loss_time:.0f} ms)")
@@ -126,7 +125,7 @@ def definitions_md() -> list[str]:
             "",
             f"Verdicts (project thresholds, not the paper's): 'regulates' when the force settles within "
             f"{100 * SETTLE_SHARE:g} % and its steady-state RMS error is within {100 * REGULATED:g} % of F_hold; "
-            f"'bounces off the bed' for any contact loss ('at the impact' when it starts within {BOUNCE_WINDOW:g} s of "
+            f"'bounces off the bed' for any contact loss ('at the impact' when it starts within {IMPACT_WINDOW:g} s of "
             f"the first touch); 'overloads' when the largest force exceeds {OVERLOAD:g} x F_hold.", ""]
 
 
@@ -209,17 +208,18 @@ def scheme_md(cms: dict) -> list[str]:
                        + f". The share above 5 Hz is {' / '.join(f'{cms[n].hf_share:.2f}' for n in tv)} for the "
                        "hybrid loops, whose force loop feeds the wrist sensor's filtered noise to the actuators.")
     bounced = [n for n in hybrid if cms[n].losses and cms[n].first_loss is not None
-               and cms[n].first_loss <= BOUNCE_WINDOW]
+               and cms[n].first_loss <= IMPACT_WINDOW]
     if bounced:
         m = cms[bounced[0]]
         steady = [n for n in ("computed_torque", "impedance") if n in cms and cms[n].touched and cms[n].losses == 0]
-        out.append(f"- {', '.join(bounced)} leave the bed right after the impact ({bounced[0]}: "
-                   f"{1e3 * m.first_loss:.0f} ms after the touch, for {1e3 * m.loss_time:.0f} ms): the impact "
-                   f"(up to {m.impact_peak:.0f} N) is over before the contact detection, and there the set point "
-                   "starts its ramp at 0 N, so the force loop asks for almost no force just after the load has struck "
-                   "the bed; the ramp then presses it down again."
-                   + (f" {' and '.join(steady)}, which stay under position control, do not leave the bed." if steady
-                      else ""))
+        out.append(f"- {', '.join(bounced)} leave the bed right after the impact ({bounced[0]}: contact detected "
+                   f"{1e3 * (m.t_contact - m.t_touch):.0f} ms after the touch, impact peak {m.impact_peak:.0f} N, off "
+                   f"the bed {1e3 * m.first_loss:.0f} ms after the touch for {1e3 * m.loss_time:.0f} ms): at the "
+                   "detection z switches to force control and the set point starts its ramp at 0 N, so the force "
+                   "loop asks for almost no contact force while the load rebounds from the pad; the ramp then presses "
+                   "it down again."
+                   + (f" {' and '.join(steady)}, which have no selection switch and keep pushing towards their plan "
+                      "below the touch, do not leave the bed." if steady else ""))
     ct = cms.get("computed_torque")
     if ct is not None and ct.F_hold and ct.ss_error_rms is not None:
         out.append(f"- Computed torque (position only, its plan ending a stated depth below the touch) presses with "
