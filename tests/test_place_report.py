@@ -71,6 +71,9 @@ def test_the_place_report_has_the_force_sections_and_not_the_paper_claims(place_
     assert "off by -150 N, so regulating the estimate does not regulate the true force" in md
     for f in ("fig_place_force.png", "fig_place_impact.png", "fig_place_z.png", "fig_place_penetration.png"):
         assert (place_folder / "figures" / f).stat().st_size > 1000 and f"(figures/{f})" in md
+    for f in place_report.PAPER_FIGURES_LEFT_OUT:
+        assert not (place_folder / "figures" / f).exists() and f not in md
+    assert (place_folder / "figures" / "fig11_z_tracking.png").is_file()
     html = (place_folder / "report.html").read_text()
     assert html.count("data:image/png;base64,") == md.count("](figures/")
     assert "green arrow is the bed's logged force" in md

@@ -25,6 +25,11 @@ PAPER_SECTIONS = ("name", "description", "duration", "time_step", "seed", "plant
                   "disturbance", "impedance", "sliding_mode", "force", "baselines")
 METRICS_FILE = "contact_metrics.json"
 IMPACT_ZOOM = (0.05, 0.3)   # s before and after the first touch shown in the impact figure
+# The paper report's figures a place report leaves out (its contact figures cover drift and force; the paper's
+# error, bound (40) and vibration figures say nothing about the contact), to keep the committed report small
+PAPER_FIGURES_LEFT_OUT = ("fig07b_joint_error.png", "fig08_cartesian_path.png", "fig09_x_tracking.png",
+                          "fig10_y_tracking.png", "fig14_force_error.png", "fig15_error_per_controller.png",
+                          "fig16_lyapunov.png", "fig17_residual_vibration.png")
 PLAYBACK_FPS = 10.0         # frames per second of a place playback: 17 s of five arms in about 2.5 MB
 PLAYBACK_NOTE = ("The bed stands beside each arm (brown); the green arrow is the bed's logged force on the load "
                  "(`F_contact`, world frame), drawn from the bed's surface under the tool, 1 m per kN, as Drake's "

@@ -74,9 +74,9 @@ def _deg(unit: str) -> tuple[float, str]:
     return (180 / np.pi, unit.replace("rad", "deg")) if unit.startswith("rad") else (1.0, unit)
 
 
-def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:
-    """Every figure of the report (PNG into ``fig_dir``); returns [(file name, caption)].  Each
-    controller has its colour of ``COLORS`` in every figure."""
+def _figures(results: dict, scenario: Scenario, fig_dir: Path, skip=()) -> list[tuple[str, str]]:
+    """Every figure of the report (PNG into ``fig_dir``) but those named in ``skip``; returns [(file name,
+    caption)].  Each controller has its colour of ``COLORS`` in every figure."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -87,6 +87,9 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str
     sliding = {n: r for n, r in results.items() if n in SLIDING_MODE and "s" in r}
 
     def save(fig, name, caption):
+        if name in skip:
+            plt.close(fig)
+            return
         fig.tight_layout()
         fig.savefig(fig_dir / name, dpi=90)
         plt.close(fig)
@@ -715,8 +718,8 @@ def write_report(results: dict, scenario: Scenario, out: Path) -> None:
         if place:
             cms = place_report.all_contact_metrics(results)
             place_report.write_metrics(cms, tmp)
-        figs = (place_report.figures(results, tmp / "figures") if place else []) + _figures(results, scenario,
-                                                                                           tmp / "figures")
+        figs = (place_report.figures(results, tmp / "figures") if place else []) + \
+            _figures(results, scenario, tmp / "figures", place_report.PAPER_FIGURES_LEFT_OUT if place else ())
         fps = place_report.PLAYBACK_FPS if place else FPS
         playback_size = write_static_html(results, tmp / "playback.html", fps, place_report.bed_of(scenario))
         diverged = [f"- **{n}** diverged: {m.message}." for n, m in metrics.items() if not m.success]
