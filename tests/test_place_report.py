@@ -119,3 +119,17 @@ def test_the_contact_arrow_points_along_the_force_and_scales_with_it():
     for k in np.flatnonzero(visible):
         assert R[k][:, 2] == pytest.approx(F[k] / np.linalg.norm(F[k]), abs=1e-12)
         assert R[k].T @ R[k] == pytest.approx(np.eye(3), abs=1e-12) and np.linalg.det(R[k]) == pytest.approx(1.0)
+
+
+def test_hybrid_runs_that_diverge_before_the_contact_are_reported_as_such(place_runs):
+    """A hybrid run that diverged without touching: its verdict and the scheme's paragraph say so and
+    evaluate nothing."""
+    _, runs = place_runs
+    r = dataclasses.replace(runs["ipsmc"], signals=dict(runs["ipsmc"].signals), success=False,
+                            message="q1_lift rests on its lower stop")
+    r.signals["contact"] = r.signals["contact"] * np.array([0, 0, 1, 0, 1])    # no force, the same phases
+    cms = {"ipsmc": cm.contact_metrics(r)}
+    assert place_report.verdict(cms["ipsmc"], diverged=True) == "diverged before touching the bed"
+    (line,) = place_report.scheme_md(cms, {"ipsmc": r})
+    assert "ipsmc diverged before touching the bed (ipsmc: q1_lift rests on its lower stop)" in line
+    assert "not evaluated" in line

@@ -72,12 +72,12 @@ def regulates(m: ContactMetrics) -> bool:
     return bool(settled and m.ss_error_rms is not None and m.F_hold and m.ss_error_rms <= REGULATED * m.F_hold)
 
 
-def verdict(m: ContactMetrics) -> str:
+def verdict(m: ContactMetrics, diverged: bool = False) -> str:
     """One phrase per run from its metrics, thresholds stated in the report: whether the force is
     regulated (``regulates``), whether the load leaves the bed (at the impact: within IMPACT_WINDOW of
     the first touch: within IMPACT_WINDOW), and whether the largest force overloads the load (above OVERLOAD x the set point)."""
     if not m.touched:
-        return "never touches the bed"
+        return "diverged before touching the bed" if diverged else "never touches the bed"
     if m.F_hold is None or m.t_contact is None:
         return "touches, but no force-control phase"
     words = ["regulates" if regulates(m) else "does not regulate within 5 %"]
@@ -101,7 +101,7 @@ def metrics_rows(results: dict, cms: dict) -> list[list[str]]:
                      f"{_f(m.ss_error_rms, '.1f')} / {_f(m.ss_error_max, '.1f')}", _f(m.estimate_bias, "+.1f"),
                      "-" if m.losses is None else f"{m.losses}, {m.loss_time:.3f}", _f(m.xy_drift, ".3g", 1e3),
                      _f(m.penetration_max, ".3g", 1e3), _f(m.tv_per_s, ".4g", 1e-3), _f(m.hf_share, ".3f"),
-                     _f(m.z_error_end, "+.2f", 1e3), verdict(m)])
+                     _f(m.z_error_end, "+.2f", 1e3), verdict(m, not r.success)])
     return rows
 
 
@@ -158,9 +158,11 @@ def shows_md(results: dict, cms: dict) -> list[str]:
     for n, m in cms.items():
         r = results[n]
         if not r.success:
-            lines.append(f"- **{n}** diverged ({r.message}); its metrics cover the run until then.")
+            lines.append(f"- **{n}** diverged ({r.message})" + ("; its metrics cover the run until then." if m.touched
+                                                                 else ", before it touched the bed."))
         if not m.touched:
-            lines.append(f"- **{n}** never touches the bed.")
+            if r.success:
+                lines.append(f"- **{n}** never touches the bed.")
             continue
         parts = [f"first touch at {m.t_touch:.3f} s, impact peak {m.impact_peak:.0f} N"
                  + (f" ({100 * m.impact_peak / m.F_hold:.0f} % of the {m.F_hold:.0f} N set point)" if m.F_hold else "")]
@@ -174,22 +176,30 @@ def shows_md(results: dict, cms: dict) -> list[str]:
                          f"(max {m.ss_error_max:.1f} N)" + (f", settled within 5 % {m.settling_time:.2f} s after the "
                                                             "detection" if regulates(m) else ""))
         if m.estimate_bias is not None and m.F_hold and abs(m.estimate_bias) > 0.02 * m.F_hold:
-            parts.append(f"the wrist sensor's estimate is off by {m.estimate_bias:+.0f} N, so regulating the estimate "
-                         "does not regulate the true force")
+            parts.append(f"the wrist sensor's estimate is off by {m.estimate_bias:+.0f} N"
+                         + (" (computed torque does not use it)" if n == "computed_torque" else
+                            ", so regulating the estimate does not regulate the true force"))
         if m.xy_drift is not None:
             parts.append(f"the tool drifts {1e3 * m.xy_drift:.3g} mm horizontally while in contact")
         if m.z_error_end is not None and abs(m.z_error_end) > 1e-3:
             parts.append(f"after lift-off it ends {1e3 * m.z_error_end:+.1f} mm from the plan's height")
-        lines.append(f"- **{n}**: {'; '.join(parts)}. Verdict: {verdict(m)}.")
-    lines += [""] + scheme_md(cms)
+        lines.append(f"- **{n}**: {'; '.join(parts)}. Verdict: {verdict(m, not r.success)}.")
+    lines += [""] + scheme_md(cms, results)
     return lines + [""]
 
 
-def scheme_md(cms: dict) -> list[str]:
-    """What the runs say about the paper's hybrid scheme, from the metrics of ``cms``."""
+def scheme_md(cms: dict, results: dict | None = None) -> list[str]:
+    """What the runs say about the paper's hybrid scheme, from the metrics of ``cms`` (and whether the
+    ``results`` diverged)."""
     hybrid = [n for n in ("ipsmc", "power", "sign") if n in cms and cms[n].touched and cms[n].F_hold]
     if not hybrid:
-        return ["No hybrid run (ipsmc, power, sign) touched the bed with a force phase, so the paper's scheme is "
+        ran = [n for n in ("ipsmc", "power", "sign") if n in cms]
+        gone = [n for n in ran if results is not None and not results[n].success]
+        if gone:
+            return [f"- The paper's hybrid scheme does not reach the contact here: {', '.join(gone)} diverged before "
+                    "touching the bed (" + "; ".join(f"{n}: {results[n].message}" for n in gone) + "), so whether "
+                    "its force loop regulates is not evaluated on this variant."]
+        return ["- No hybrid run (ipsmc, power, sign) touched the bed with a force phase, so the paper's scheme is "
                 "not evaluated on this task."]
     ms = [cms[n] for n in hybrid]
     regul = [n for n in hybrid if regulates(cms[n])]
@@ -238,7 +248,7 @@ def scheme_md(cms: dict) -> list[str]:
     return out
 
 
-def nominal_md(out: Path, cms: dict, scenario) -> list[str]:
+def nominal_md(out: Path, cms: dict, scenario, results: dict | None = None) -> list[str]:
     """For a variant of ``place``: its metrics beside the nominal report's (``out.parent / "place"``)."""
     base = Path(out).parent / "place" / METRICS_FILE
     if scenario.name == "place":
@@ -259,7 +269,7 @@ def nominal_md(out: Path, cms: dict, scenario) -> list[str]:
         rows.append([n, f"{_f(b.ss_error_rms, '.1f')} / {_f(m.ss_error_rms, '.1f')}",
                      f"{_f(b.F_max, '.0f')} / {_f(m.F_max, '.0f')}", f"{_f(b.settling_time, '.3f')} / {_f(m.settling_time, '.3f')}",
                      f"{_f(b.losses, 'd')} / {_f(m.losses, 'd')}", f"{_f(b.estimate_bias, '+.1f')} / {_f(m.estimate_bias, '+.1f')}",
-                     f"{verdict(b)} / {verdict(m)}"])
+                     f"{verdict(b)} / {verdict(m, results is not None and not results[n].success)}"])
     return lines + [f"The same metrics of the nominal `place` (model = plant) and of `{scenario.name}`, "
                     "nominal / this variant: does the force loop still regulate when the model is wrong?", "",
                     _md_table(["controller", "steady-state RMS [N]", "max F [N]", "settling [s]", "losses",
@@ -419,7 +429,7 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
 def place_md(results: dict, scenario, out: Path, cms: dict) -> list[str]:
     """The place-specific sections of the report (between the header and the generic sections)."""
     return (task_md(scenario) + ["## Force metrics", "", _md_table(HEAD, metrics_rows(results, cms)), ""]
-            + definitions_md() + shows_md(results, cms) + nominal_md(out, cms, scenario) + events_md(results))
+            + definitions_md() + shows_md(results, cms) + nominal_md(out, cms, scenario, results) + events_md(results))
 
 
 def write_metrics(cms: dict, folder: Path) -> None:
@@ -442,5 +452,5 @@ def summary(results: dict) -> str:
     for n, m in cms.items():
         st = "ok" if results[n].success else "DIVERGED"
         lines.append(f"{n:<16}{st:<10}{m.impact_peak:>9.0f}{m.F_max:>9.0f}{_f(m.settling_time, '.3f'):>10}"
-                     f"{_f(m.ss_error_rms, '.1f'):>10}{_f(m.losses, 'd'):>8}  {verdict(m)}")
+                     f"{_f(m.ss_error_rms, '.1f'):>10}{_f(m.losses, 'd'):>8}  {verdict(m, not results[n].success)}")
     return "\n".join(lines)
