@@ -147,7 +147,7 @@ def test_playback_shows_the_logged_contact_force_and_the_bed(browser, short_resu
     """The static recording of a contact run: the bed beside each arm, and an arrow per run that is hidden
     before the load touches, and in contact is visible with its shaft |F_contact| / NEWTONS_PER_METER long
     and pointing along F_contact; on screen the green appears only with the force."""
-    from heavyarm.diagrams.experiment.playback import NEWTONS_PER_METER, write_static_html
+    from heavyarm.diagrams.experiment.playback import ARROW_BESIDE, NEWTONS_PER_METER, write_static_html
     from synthetic_contact import Bed, add_contact
     _, results = short_results
     import dataclasses
@@ -164,7 +164,7 @@ def test_playback_shows_the_logged_contact_force_and_the_bed(browser, short_resu
              " const s = viewer.scene_tree.find(['contact_force', 'ipsmc', 'shaft']).object;"
              " const q = n.quaternion;"     # the arrow's +z in the world: the third column of R(q)
              " return [n.visible, s.scale.z, 2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x),"
-             " 1 - 2 * (q.x * q.x + q.y * q.y), n.position.z]; })()")
+             " 1 - 2 * (q.x * q.x + q.y * q.y), n.position.x, n.position.z]; })()")
     page.evaluate("viewer.animator.seek(0.1)")
     page.wait_for_timeout(300)
     before = page.evaluate(state)
@@ -177,6 +177,7 @@ def test_playback_shows_the_logged_contact_force_and_the_bed(browser, short_resu
     assert before[0] is False and during[0] is True
     assert during[1] == pytest.approx(np.linalg.norm(F) / NEWTONS_PER_METER, rel=0.01)
     assert during[2:5] == pytest.approx(list(F / np.linalg.norm(F)), abs=0.01)
-    assert during[5] == pytest.approx(Bed.height, abs=1e-6)        # drawn from the bed's surface
+    x_tool = results["ipsmc"].tool_position()[np.searchsorted(results["ipsmc"].t, 0.8), 0]
+    assert during[5:] == pytest.approx([x_tool + ARROW_BESIDE[0], Bed.height], abs=1e-3)   # on the bed, beside the load
     assert lit > 50 and dark < 0.1 * lit, (dark, lit)
     page.close()

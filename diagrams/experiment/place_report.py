@@ -32,7 +32,7 @@ PAPER_FIGURES_LEFT_OUT = ("fig07b_joint_error.png", "fig08_cartesian_path.png", 
                           "fig16_lyapunov.png", "fig17_residual_vibration.png")
 PLAYBACK_FPS = 10.0         # frames per second of a place playback: 17 s of five arms in about 2.5 MB
 PLAYBACK_NOTE = ("The bed stands beside each arm (brown); the green arrow is the bed's logged force on the load "
-                 "(`F_contact`, world frame), drawn from the bed's surface under the tool, 1 m per kN, as Drake's "
+                 "(`F_contact`, world frame), drawn standing on the bed 0.8 m beside the load (inside the load it would be hidden), 1 m per kN, as Drake's "
                  "ContactVisualizer draws a point contact (the replay does not simulate, so the arrow is set from the "
                  "log frame by frame rather than by ContactVisualizer, which would draw a plant's own contact results).")
 

@@ -115,11 +115,12 @@ def record(meshcat: Meshcat, results: dict, fps: float = FPS, bed=None) -> None:
     arrow_frames = {name: contact_arrow_frames(results[name]["F_contact"]) for _, name, _ in arrows}
     meshcat.StartRecording(frames_per_second=fps, set_visualizations_while_recording=False)
     for k, tf in zip(index, frames):
-        for i, name, path in arrows:    # at the tool's xy on the bed's surface (or at the tool without a bed)
+        for i, name, path in arrows:    # on the bed's surface beside the load (or at the tool without a bed)
             r = results[name]
             kk = min(k, len(r.t) - 1)
             origin = r.tool_position()[kk] + np.array([SPACING * i, 0.0, 0.0])
             if bed is not None:
+                origin = origin + ARROW_BESIDE
                 origin[2] = bed.height
             R, L, vis = arrow_frames[name]
             _set_contact_arrow(meshcat, path, origin, R[kk], L[kk], vis[kk], float(tf))
@@ -149,6 +150,7 @@ ARROW_RADIUS = 0.1              # m
 HEAD = (0.6, 0.25)              # m, cone height and radius
 ARROW_COLOR = Rgba(0.0, 0.8, 0.0, 1.0)   # ContactVisualizer's point-contact green
 ARROW_THRESHOLD = 1.0           # N: below it no arrow (ContactVisualizer's force_threshold, as the metrics' touch)
+ARROW_BESIDE = np.array([0.8, 0.0, 0.0])   # m: on the bed beside the 1 m load (inside it, the arrow would be hidden)
 
 
 def contact_arrow_frames(F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
