@@ -16,6 +16,7 @@ import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed
 
@@ -485,6 +486,26 @@ def validate(s: Scenario, where="<scenario>") -> None:
                     f"[{Q_LOWER[i]:.6g}, {Q_UPPER[i]:.6g}]")
 
 
+APPROACH_CLEARANCE = 0.05      # m, the least height of the load's feet over the bed during the approach
+
+
+def _approach_clash(s: Scenario, samples: int = 200):
+    """The first time [s] at which the approach (q_init -> q_end, rigid kinematics) brings the load's
+    feet within ``APPROACH_CLEARANCE`` of the bed's top while the load is over the bed, or None."""
+    from heavyarm.diagrams.recipe.bed import PAYLOAD_HALF, lowest_foot
+    from heavyarm.systems import kinematics as kin
+    from heavyarm.systems.trajectory import quintic
+    bed, tr = s.place.bed, s.trajectory
+    for t in np.linspace(0.0, tr.plan_duration, samples):
+        q = quintic(t, tr.q_init, tr.q_end, tr.plan_duration)[0]
+        x, y = kin.task_coordinates(q)[:2]
+        over = abs(x - bed.center_x) < bed.size_x / 2 + PAYLOAD_HALF[0] and \
+            abs(y - bed.center_y) < bed.size_y / 2 + PAYLOAD_HALF[1]
+        if over and lowest_foot(q, bed.foot_radius) < bed.height + APPROACH_CLEARANCE:
+            return float(t)
+    return None
+
+
 def _check_place(s: Scenario, bad) -> None:
     """The place task's plan against the bed and the lift's range (one line naming the key)."""
     from heavyarm.diagrams.recipe.bed import touch_lift
@@ -509,6 +530,10 @@ def _check_place(s: Scenario, bad) -> None:
     if q1_touch - p.depth < Q_LOWER[0] + 0.05:
         bad("place.bed.height", bed.height, f"the plan would press the lift to {q1_touch - p.depth:.4g} m, within "
             f"0.05 m of its lower stop {Q_LOWER[0]:g} m")
+    t_clash = _approach_clash(s)
+    if t_clash is not None:
+        bad("trajectory.q_init", s.trajectory.q_init, f"the approach to trajectory.q_end passes the load's feet less "
+            f"than {APPROACH_CLEARANCE:g} m above the bed's top while over it at t = {t_clash:.3g} s: start higher")
     t_press = (s.trajectory.plan_duration + p.descend_duration + p.creep_height / p.creep_speed
                + 2 * p.depth / p.creep_speed)
     if p.lift_time < t_press + p.ramp_time:

@@ -4,7 +4,7 @@ base: paper
 name: place
 description: >-
   Put the 4000 N load down on a rubber-topped truck bed and press it with 2000 N: approach under
-  position control to 0.2 m above the bed (5 s), descend on the lift alone and creep at 5 mm/s to the
+  position control 0.2 m above the bed's top to the hover over it (5 s), descend on the lift alone and creep at 5 mm/s to the
   touch; the supervisor detects the contact from the compensated wrist sensor (200 N for 5 ms) and
   switches z to force control (eq. 25 on the contact force, eq. 26 in task space), the set point
   ramps to 2000 N over 1 s, holds, ramps back to 0 and the load is lifted off at 14 s.  x, y and
@@ -13,7 +13,10 @@ description: >-
   axis) before its 50 Hz filter.
 duration: 17.0
 trajectory:
-  # from the paper's start to the load hovering 0.2 m above the bed (lift 0.55 m; reach y = 17.3 m)
+  # from the paper's start with the load already raised to the hover height (lift 0.55 m, the feet 0.2 m
+  # above the bed's top: at the paper's lift of 0.3 m they would be below it and the approach would drive
+  # the load into the bed's side) to the load hovering over the bed (reach y = 17.3 m)
+  q_init: [0.55, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
   q_end: [0.55, 3.141592653589793, -1.5707963267948966, 4.0, 12.0, -1.5707963267948966]
   plan_duration: 5.0
 plant: {sensors: {force_noise: 20.0}}
