@@ -5,11 +5,11 @@ Convention (eq. 25's, systems.sensors.ForceSensor): a wrist force is the force t
 the load, world frame, +z up.  Newton for the load of true mass m, proper acceleration
 a_p = a - g (what an accelerometer on it reads) and the bed's force F_c on it:
 
-    m a = F_tool + F_c + m g    =>    F_tool = m a_p - F_c                              (C1)
+    m a = F_tool + F_c + m g    =>    F_tool = m a_p - F_c                              (wrist eq. 1)
 
 The wrist sensor compensated with the controllers' model mass m^ (``compensated_wrist_force``)
 
-    F_e = F_tool - m^ a_p = -F_c + (m - m^) a_p                                         (C2)
+    F_e = F_tool - m^ a_p = -F_c + (m - m^) a_p                                         (wrist eq. 2)
 
 is minus the bed's force when the model is right (a payload error shows up as a bias (m - m^) a_p,
 about (m - m^) g at rest, as on a machine whose sensor is not tared), and its estimate of the
@@ -34,7 +34,7 @@ POSITION_S = (1.0,) * 6
 
 
 def compensated_wrist_force(F_tool, a_proper, m_model: float) -> np.ndarray:
-    """(C2): the wrist force F_tool [N] less the load's gravity and inertia m^ a_p (a_proper [m/s^2],
+    """(wrist eq. 2): the wrist force F_tool [N] less the load's gravity and inertia m^ a_p (a_proper [m/s^2],
     the load's proper acceleration, in the same frame): -F_c when m^ is the load's mass."""
     return np.asarray(F_tool, float) - m_model * np.asarray(a_proper, float)
 
@@ -168,7 +168,7 @@ class PlaceSupervisor(LeafSystem):
 
 
 class WristForceSensor(LeafSystem):
-    """The wrist F/T sensor with its gravity and inertia compensation (C1, C2).
+    """The wrist F/T sensor with its gravity and inertia compensation (wrist eqs. 1-2 of the module docstring).
 
     Inputs:  reaction_forces (MultibodyPlant's; the payload weld's is the tool's force on the load, in
              the load's frame), a_proper (3, m/s^2: a Drake Accelerometer at the load's centre of mass,

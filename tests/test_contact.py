@@ -95,7 +95,7 @@ def test_a_softer_pad_sinks_in_proportion():
 # --- the compensated wrist sensor ----------------------------------------------------------------------
 
 def test_compensation_is_newton_for_the_load():
-    """(C1)-(C2): a load of mass m accelerating at a with the bed pushing F_c: the tool pulls
+    """Wrist eqs. 1-2: a load of mass m accelerating at a with the bed pushing F_c: the tool pulls
     m (a - g) - F_c; compensated with m^ it reads -F_c + (m - m^)(a - g)."""
     g = np.array([0.0, 0.0, -G])
     a, F_c, m = np.array([0.3, -0.2, 1.5]), np.array([10.0, -5.0, 1800.0]), 407.7

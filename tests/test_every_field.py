@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from heavyarm.diagrams import CONTROLLERS, load_scenario, simulate
+from heavyarm.diagrams.recipe.bed import touch_lift
 
 LABELS = {"name", "description"}          # metadata: they name a run, they do not change it
 T = 0.06                                  # s: long enough for every term to act
@@ -47,7 +48,7 @@ def _place_base():
     bed = s.place.bed
     over = {"trajectory.q_init": q, "trajectory.plan_duration": 0.01, "place.descend_duration": 0.05,
             "place.creep_height": 0.0, "place.creep_speed": 0.05, "place.depth": 0.002, "place.ramp_time": 0.02,
-            "place.lift_time": 0.2, "place.lift_duration": 0.1, "place.bed.height": bed.height + (q[0] - 0.001 - 0.35)}
+            "place.lift_time": 0.2, "place.lift_duration": 0.1, "place.bed.height": bed.height + (q[0] - 0.001 - touch_lift(q, bed))}
     s = dataclasses.replace(load_scenario("place", overrides=over), duration=0.3)
     # past validation, which wants the load over the bed: the bed's corner 0.2 m beyond the load's centre
     s = _set(s, "place.bed.center_x", 2.265 - 0.2 + bed.size_x / 2)

@@ -32,8 +32,8 @@ FOOT_INSET = 0.1                    # m, the feet's centres inside the box's edg
 class BedConfig:
     """The bed (scenario ``place.bed``): where it is and what its top is made of (docs/contact.md)."""
     center_x: float = 2.265         # m, world x of the bed's centre
-    center_y: float = 15.5          # m, world y of the bed's centre
-    height: float = -0.6            # m, world z of the bed's top surface
+    center_y: float = 17.3          # m, world y of the bed's centre
+    height: float = -0.7            # m, world z of the bed's top surface
     size_x: float = 2.4             # m, a truck bed's width
     size_y: float = 6.0             # m, its length
     stiffness: float = 5.0e6        # N/m per foot: a 20 mm rubber pad (E = 5 MPa) under a 0.15 x 0.15 m foot

@@ -13,13 +13,14 @@ description: >-
   axis) before its 50 Hz filter.
 duration: 17.0
 trajectory:
-  # from the paper's start with the load already raised to the hover height (lift 0.55 m, the feet 0.2 m
-  # above the bed's top: at the paper's lift of 0.3 m they would be below it and the approach would drive
-  # the load into the bed's side) to the load hovering over the bed (reach y = 17.3 m)
-  q_init: [0.55, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
-  q_end: [0.55, 3.141592653589793, -1.5707963267948966, 4.0, 12.0, -1.5707963267948966]
+  # from the paper's start with the load at the hover height (lift 0.45 m, the feet 0.2 m above the
+  # bed's top; the approach must not drive the load into the bed's side) to the load hovering over the bed
+  # (reach y = 17.3 m).  The lift's 0.65 m stroke is shared: 0.2 m to its upper stop at the hover, 0.24 m
+  # to its lower stop pressed on the bed (errata P3: a stop near the plan carries what a controller lacks)
+  q_init: [0.45, 3.141592653589793, -1.5707963267948966, 0.42, 10.16485, -1.5707963267948966]
+  q_end: [0.45, 3.141592653589793, -1.5707963267948966, 4.0, 12.0, -1.5707963267948966]
   plan_duration: 5.0
 plant: {sensors: {force_noise: 20.0}}
 place:
   enabled: true
-  bed: {center_x: 2.265, center_y: 17.3, height: -0.6}
+  bed: {center_x: 2.265, center_y: 17.3, height: -0.7}
