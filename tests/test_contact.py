@@ -277,3 +277,22 @@ def test_position_control_alone_presses_what_its_stiffness_gives():
     assert abs(np.mean(F) - s.place.force) > 0.1 * s.place.force
     assert [e[1] for e in r.events][:2] == ["descend", "contact"]
     assert "selection" not in [e[1] for e in r.events]
+
+
+# --- bad place scenarios: one line naming the key --------------------------------------------------------
+
+@pytest.mark.parametrize("over, key", [
+    ({"place.bed.center_y": 10.0}, "place.bed.center_y"),                 # the load does not hover over the bed
+    ({"place.bed.height": -0.3}, "place.bed.height"),                     # the bed's top above the hovering feet
+    ({"place.bed.height": -0.95}, "place.bed.height"),                    # pressing it would put the lift on its stop
+    ({"place.lift_time": 12.0}, "place.lift_time"),                       # lift-off before the plan is at rest
+    ({"trajectory.q_init": [0.2, np.pi, -np.pi / 2, 0.42, 10.16485, -np.pi / 2]}, "trajectory.q_init"),  # into its side
+    ({"force.mixing": "additive"}, "force.mixing"),                       # no task-space selection to switch
+    ({"place.creep_speed": 0.0}, "place.creep_speed"),                    # out of its range
+])
+def test_a_bad_place_scenario_is_one_line_naming_the_key(over, key):
+    from heavyarm.diagrams.experiment.scenario import ScenarioError
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("place", overrides=over)
+    message = str(err.value)
+    assert "\n" not in message and f"{key} = " in message

@@ -490,19 +490,22 @@ APPROACH_CLEARANCE = 0.05      # m, the least height of the load's feet over the
 
 
 def _approach_clash(s: Scenario, samples: int = 200):
-    """The first time [s] at which the approach (q_init -> q_end, rigid kinematics) brings the load's
-    feet within ``APPROACH_CLEARANCE`` of the bed's top while the load is over the bed, or None."""
+    """The first time [s] at which the approach (q_init -> q_end, rigid kinematics) would drive the load
+    into the bed: its feet within ``APPROACH_CLEARANCE`` of the bed's top while the load is partly over
+    the bed (crossing its edge), or below the top while wholly over it; None when it never does."""
     from heavyarm.diagrams.recipe.bed import PAYLOAD_HALF, lowest_foot
     from heavyarm.systems import kinematics as kin
     from heavyarm.systems.trajectory import quintic
     bed, tr = s.place.bed, s.trajectory
+    half = np.array([bed.size_x / 2, bed.size_y / 2])
     for t in np.linspace(0.0, tr.plan_duration, samples):
         q = quintic(t, tr.q_init, tr.q_end, tr.plan_duration)[0]
-        x, y = kin.task_coordinates(q)[:2]
-        over = abs(x - bed.center_x) < bed.size_x / 2 + PAYLOAD_HALF[0] and \
-            abs(y - bed.center_y) < bed.size_y / 2 + PAYLOAD_HALF[1]
-        if over and lowest_foot(q, bed.foot_radius) < bed.height + APPROACH_CLEARANCE:
-            return float(t)
+        d = np.abs(kin.task_coordinates(q)[:2] - [bed.center_x, bed.center_y])
+        z = lowest_foot(q, bed.foot_radius)
+        if np.all(d < half + PAYLOAD_HALF[:2]):             # the load's footprint overlaps the bed's
+            inside = np.all(d <= half - PAYLOAD_HALF[:2])
+            if z < bed.height + (0.0 if inside else APPROACH_CLEARANCE):
+                return float(t)
     return None
 
 
@@ -533,7 +536,8 @@ def _check_place(s: Scenario, bad) -> None:
     t_clash = _approach_clash(s)
     if t_clash is not None:
         bad("trajectory.q_init", s.trajectory.q_init, f"the approach to trajectory.q_end passes the load's feet less "
-            f"than {APPROACH_CLEARANCE:g} m above the bed's top while over it at t = {t_clash:.3g} s: start higher")
+            f"than {APPROACH_CLEARANCE:g} m above the bed's top over its edge (or into it) at t = {t_clash:.3g} s: "
+            "start higher")
     t_press = (s.trajectory.plan_duration + p.descend_duration + p.creep_height / p.creep_speed
                + 2 * p.depth / p.creep_speed)
     if p.lift_time < t_press + p.ramp_time:
