@@ -68,7 +68,7 @@ def test_the_place_report_has_the_force_sections_and_not_the_paper_claims(place_
     assert " | 0.066 | 0.090 | " in rows["ipsmc"] and rows["ipsmc"].endswith("| regulates |")
     assert "| 1, 0.050 |" in rows["power"] and "| 60.0 |" in rows["computed_torque"]
     assert "0.400 s contact: F_est 212 N > threshold 200 N; 0.400 s selection: z -> force" in md
-    assert "off by -150 N, so regulating the estimate does not regulate the true force" in md
+    assert "off by -150 N (computed torque does not use it)" in md
     for f in ("fig_place_force.png", "fig_place_impact.png", "fig_place_z.png", "fig_place_penetration.png"):
         assert (place_folder / "figures" / f).stat().st_size > 1000 and f"(figures/{f})" in md
     for f in place_report.PAPER_FIGURES_LEFT_OUT:
