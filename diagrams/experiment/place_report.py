@@ -203,10 +203,13 @@ def scheme_md(cms: dict, results: dict | None = None) -> list[str]:
                 "not evaluated on this task."]
     ms = [cms[n] for n in hybrid]
     regul = [n for n in hybrid if regulates(cms[n])]
-    F_hold = ms[0].F_hold
+    ran = [n for n in ("ipsmc", "power", "sign") if n in cms]
+    gone = [n for n in ran if n not in hybrid and results is not None and not results[n].success]
     out = [f"- The paper's hybrid scheme (eq. 25 on the compensated wrist estimate of the contact force, eq. 26 in "
-           f"task space switching z to force control at the contact detection): {len(regul)} of its {len(hybrid)} "
-           f"reaching laws regulate the contact force within 5 % ({', '.join(regul) or 'none'})."]
+           f"task space switching z to force control at the contact detection): {len(regul)} of its {len(ran)} "
+           f"reaching laws regulate the contact force within 5 % ({', '.join(regul) or 'none'})"
+           + (f"; {', '.join(gone)} diverged before touching the bed ("
+              + "; ".join(f"{n}: {results[n].message}" for n in gone) + ")" if gone else "") + "."]
     if len(ms) > 1:
         spread = max(m.ss_error_rms for m in ms if m.ss_error_rms is not None) - \
             min(m.ss_error_rms for m in ms if m.ss_error_rms is not None)
@@ -227,14 +230,15 @@ def scheme_md(cms: dict, results: dict | None = None) -> list[str]:
     if bounced:
         m = cms[bounced[0]]
         steady = [n for n in ("computed_torque", "impedance") if n in cms and cms[n].touched and cms[n].losses == 0]
-        out.append(f"- {', '.join(bounced)} leave the bed right after the impact ({bounced[0]}: contact detected "
+        out.append(f"- {', '.join(bounced)} {'leaves' if len(bounced) == 1 else 'leave'} the bed right after the "
+                   f"impact ({bounced[0]}: contact detected "
                    f"{1e3 * (m.t_contact - m.t_touch):.0f} ms after the touch, impact peak {m.impact_peak:.0f} N, off "
                    f"the bed {1e3 * m.first_loss:.0f} ms after the touch for {1e3 * m.loss_time:.0f} ms): at the "
                    "detection z switches to force control and the set point starts its ramp at 0 N, so the force "
                    "loop asks for almost no contact force while the load rebounds from the pad; the ramp then presses "
                    "it down again."
-                   + (f" {' and '.join(steady)}, which have no selection switch and keep pushing towards their plan "
-                      "below the touch, do not leave the bed." if steady else ""))
+                   + (f" {' and '.join(steady)}, without a selection switch and pushing towards the plan below the "
+                      f"touch, {'does' if len(steady) == 1 else 'do'} not leave the bed." if steady else ""))
     ct = cms.get("computed_torque")
     if ct is not None and ct.F_hold and ct.ss_error_rms is not None:
         out.append(f"- Computed torque (position only, its plan ending a stated depth below the touch) presses with "
@@ -266,13 +270,15 @@ def nominal_md(out: Path, cms: dict, scenario, results: dict | None = None) -> l
         b = nominal.get(n)
         if b is None:
             continue
-        rows.append([n, f"{_f(b.ss_error_rms, '.1f')} / {_f(m.ss_error_rms, '.1f')}",
+        rows.append([n, f"{_f(b.t_touch, '.3f')} / {_f(m.t_touch, '.3f')}", f"{_f(b.impact_peak, '.0f')} / "
+                     f"{_f(m.impact_peak, '.0f')}", f"{_f(b.ss_error_rms, '.1f')} / {_f(m.ss_error_rms, '.1f')}",
                      f"{_f(b.F_max, '.0f')} / {_f(m.F_max, '.0f')}", f"{_f(b.settling_time, '.3f')} / {_f(m.settling_time, '.3f')}",
                      f"{_f(b.losses, 'd')} / {_f(m.losses, 'd')}", f"{_f(b.estimate_bias, '+.1f')} / {_f(m.estimate_bias, '+.1f')}",
                      f"{verdict(b)} / {verdict(m, results is not None and not results[n].success)}"])
     return lines + [f"The same metrics of the nominal `place` (model = plant) and of `{scenario.name}`, "
                     "nominal / this variant: does the force loop still regulate when the model is wrong?", "",
-                    _md_table(["controller", "steady-state RMS [N]", "max F [N]", "settling [s]", "losses",
+                    _md_table(["controller", "first touch [s]", "impact peak [N]", "steady-state RMS [N]", "max F [N]",
+                               "settling [s]", "losses",
                                "estimate bias [N]", "verdict"], rows), ""]
 
 
