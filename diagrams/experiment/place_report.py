@@ -188,6 +188,11 @@ def shows_md(results: dict, cms: dict) -> list[str]:
     return lines + [""]
 
 
+def _kns(v: float) -> str:
+    """A total variation [N/s] in kN/s, four significant digits, no exponent."""
+    return f"{v / 1e3:.4g}" if v < 1e7 else f"{v / 1e3:.0f}"
+
+
 def scheme_md(cms: dict, results: dict | None = None) -> list[str]:
     """What the runs say about the paper's hybrid scheme, from the metrics of ``cms`` (and whether the
     ``results`` diverged)."""
@@ -207,26 +212,41 @@ def scheme_md(cms: dict, results: dict | None = None) -> list[str]:
     gone = [n for n in ran if n not in hybrid and results is not None and not results[n].success]
     out = [f"- The paper's hybrid scheme (eq. 25 on the compensated wrist estimate of the contact force, eq. 26 in "
            f"task space switching z to force control at the contact detection): {len(regul)} of its {len(ran)} "
-           f"reaching laws regulate the contact force within 5 % ({', '.join(regul) or 'none'})"
+           f"reaching laws {'regulates' if len(regul) == 1 else 'regulate'} the contact force within 5 % "
+           f"({', '.join(regul) or 'none'})"
            + (f"; {', '.join(gone)} diverged before touching the bed ("
               + "; ".join(f"{n}: {results[n].message}" for n in gone) + ")" if gone else "") + "."]
     if len(ms) > 1:
         spread = max(m.ss_error_rms for m in ms if m.ss_error_rms is not None) - \
             min(m.ss_error_rms for m in ms if m.ss_error_rms is not None)
-        out.append(f"- The reaching laws barely differ in the force: steady-state RMS errors within {spread:.1f} N of "
-                   f"each other, impact peaks {' / '.join(f'{m.impact_peak:.0f}' for m in ms)} N "
-                   f"({' / '.join(hybrid)}). Under this reading z is force-controlled by eq. 25, which is the same "
-                   "for every law; the reaching law acts on the position axes (x, y, the tool's yaw) only.")
+        peaks = f"impact peaks {' / '.join(f'{m.impact_peak:.0f}' for m in ms)} N ({' / '.join(hybrid)})"
+        if spread <= REGULATED * ms[0].F_hold:
+            out.append(f"- The reaching laws barely differ in the force: steady-state RMS errors within {spread:.1f} N "
+                       f"of each other, {peaks}. Under this reading z is force-controlled by eq. 25, which is the "
+                       "same for every law; the reaching law acts on the position axes (x, y, the tool's yaw) only.")
+        else:
+            out.append(f"- The reaching laws differ in the force here: steady-state RMS errors "
+                       f"{' / '.join(_f(m.ss_error_rms, '.0f') for m in ms)} N, {peaks}. Eq. 25 on z is the same for "
+                       "every law, so the difference enters through the position axes the reaching law acts on "
+                       "(x, y, the tool's yaw) and their coupling with z.")
         tv = {n: cms[n].tv_per_s for n in hybrid if cms[n].tv_per_s is not None}
         if len(tv) > 1:
             out.append("- Actuator activity in contact (summed total variation): "
-                       + ", ".join(f"{n} {v / 1e3:.4g} kN/s" for n, v in tv.items())
-                       + (f"; computed_torque {cms['computed_torque'].tv_per_s / 1e3:.4g} kN/s"
+                       + ", ".join(f"{n} {_kns(v)} kN/s" for n, v in tv.items())
+                       + (f"; computed_torque {_kns(cms['computed_torque'].tv_per_s)} kN/s"
                           if "computed_torque" in cms and cms["computed_torque"].tv_per_s is not None else "")
-                       + f". The share above 5 Hz is {' / '.join(f'{cms[n].hf_share:.2f}' for n in tv)} for the "
-                       "hybrid loops, whose force loop feeds the wrist sensor's filtered noise to the actuators.")
-    bounced = [n for n in hybrid if cms[n].losses and cms[n].first_loss is not None
+                       + f". The share of actuator power above 5 Hz is "
+                       f"{' / '.join(f'{cms[n].hf_share:.2f}' for n in tv)} for the hybrid loops"
+                       + (f", {cms['computed_torque'].hf_share:.3f} for computed torque, which uses no force "
+                          "measurement" if "computed_torque" in cms and cms["computed_torque"].hf_share is not None
+                          else "") + ".")
+    bounced = [n for n in hybrid if cms[n].losses == 1 and cms[n].first_loss is not None
                and cms[n].first_loss <= IMPACT_WINDOW]
+    pounding = [n for n in hybrid if (cms[n].losses or 0) > 1]
+    if pounding:
+        out.append(f"- {', '.join(pounding)} {'bounces' if len(pounding) == 1 else 'bounce'} on the bed repeatedly ("
+                   + "; ".join(f"{n}: {cms[n].losses} times, {1e3 * cms[n].loss_time:.0f} ms off the bed, up to "
+                               f"{cms[n].F_max:.0f} N" for n in pounding) + "): the load is not held on the bed.")
     if bounced:
         m = cms[bounced[0]]
         steady = [n for n in ("computed_torque", "impedance") if n in cms and cms[n].touched and cms[n].losses == 0]
