@@ -296,3 +296,16 @@ def test_a_bad_place_scenario_is_one_line_naming_the_key(over, key):
         load_scenario("place", overrides=over)
     message = str(err.value)
     assert "\n" not in message and f"{key} = " in message
+
+
+def test_the_paper_scenarios_have_no_bed():
+    """Without a place task the recipe is figure 5 as before: no bed, no contact blocks, no contact
+    signals, and F_e the raw weld reaction."""
+    from heavyarm.diagrams.recipe.figure5 import build
+    station = build(load_scenario("paper"), "ipsmc")
+    names = {sys.get_name() for sys in station.diagram.GetSystems()}
+    assert not names & {"place_supervisor", "wrist_sensor", "contact_monitor", "model_carried_force"}
+    assert "force_sensor" in names and "contact" not in station.loggers
+    assert station.plant.num_collision_geometries() == 0
+    place = build(load_scenario("place"), "ipsmc")
+    assert place.plant.num_collision_geometries() == 5 and "contact" in place.loggers
