@@ -29,6 +29,27 @@ class EndEffectorState(LeafSystem):
         output.SetFromVector(kin.task_jacobian(x[:6], self._frame) @ x[6:])
 
 
+def weld_joint(plant, weld_name: str = "payload_weld"):
+    """(index, at_rest) of the payload weld of ``plant``: the index of its joint in the plant's
+    reaction forces and the reading of the payload hanging still, -m_payload g (world frame) [N].
+    The weld must hold the payload's own frame at the tool frame (ValueError otherwise)."""
+    joint = plant.GetJointByName(weld_name)
+    X_PJp = joint.frame_on_parent().GetFixedPoseInBodyFrame()
+    if not (np.allclose(joint.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix4(), np.eye(4))
+            and np.allclose(X_PJp.GetAsMatrix4(), kin.tool_offset(), atol=1e-12)):
+        raise ValueError(f"{weld_name} must weld the payload's own frame at the tool frame")
+    return int(joint.index()), -joint.child_body().default_mass() * plant.gravity_field().gravity_vector()
+
+
+def weld_force_in_world(F_Jc, q, at_rest) -> np.ndarray:
+    """F_e [N, world frame] from the weld's reaction force ``F_Jc`` (on the payload, in the tool frame)
+    at the joint positions ``q``: rotated into the world; ``at_rest`` before the plant's first step
+    (a discrete plant reads exactly zero then, and a weld carrying the payload never does)."""
+    if not np.any(F_Jc):
+        return np.array(at_rest, dtype=float)
+    return kin.tool_rotate(q, F_Jc)
+
+
 class ForceSensor(LeafSystem):
     """The measured end-effector force F_e: the payload weld's reaction, rotated into the world frame.
 
@@ -46,14 +67,7 @@ class ForceSensor(LeafSystem):
 
     def __init__(self, plant, weld_name: str = "payload_weld", tau_filter: float = 0.0, period: float = 1e-3):
         super().__init__()
-        joint = plant.GetJointByName(weld_name)
-        self._joint = int(joint.index())
-        X_PJp = joint.frame_on_parent().GetFixedPoseInBodyFrame()
-        X_6T = kin.tool_offset()
-        if not (np.allclose(joint.frame_on_child().GetFixedPoseInBodyFrame().GetAsMatrix4(), np.eye(4))
-                and np.allclose(X_PJp.GetAsMatrix4(), X_6T, atol=1e-12)):
-            raise ValueError(f"{weld_name} must weld the payload's own frame at the tool frame")
-        self._at_rest = -joint.child_body().default_mass() * plant.gravity_field().gravity_vector()
+        self._joint, self._at_rest = weld_joint(plant, weld_name)
         self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._state = self.DeclareVectorInputPort("state", 12)
         self._tau = float(tau_filter)
@@ -77,10 +91,8 @@ class ForceSensor(LeafSystem):
 
     def raw(self, context) -> np.ndarray:
         """The unfiltered force in the world frame [N]."""
-        F_Jc = self._reaction.Eval(context)[self._joint].translational()
-        if not F_Jc.any():          # no plant step yet (a weld carrying the payload never reads 0)
-            return self._at_rest.copy()
-        return kin.tool_rotate(self._state.Eval(context), F_Jc)
+        return weld_force_in_world(self._reaction.Eval(context)[self._joint].translational(),
+                                   self._state.Eval(context), self._at_rest)
 
     def _update(self, context, discrete_state):
         y = context.get_discrete_state_vector().value()

@@ -53,6 +53,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from heavyarm.systems import kinematics as kin
+from heavyarm.systems.disturbances import joint_friction
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.force import PAPER_TASK_S
 from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
@@ -152,7 +153,8 @@ class SlidingModeController(LeafSystem):
     def __init__(self, model: ArmModel, law: str = "ipsmc", params: ReachingLawParams | None = None,
                  Lambda=1e-4, period: float = 1e-3, scale: str = "force", frame: str = "tool",
                  output_F_p: bool = True, force_input: bool = False, *, units: str = "si",
-                 mixing: str | None = None, task_selection=PAPER_TASK_S, linear_gain: float = 10.0):
+                 mixing: str | None = None, task_selection=PAPER_TASK_S, linear_gain: float = 10.0,
+                 compiled: bool = True, friction=None):
         super().__init__()
         if scale not in SCALES:
             raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
@@ -184,14 +186,71 @@ class SlidingModeController(LeafSystem):
         index = self.DeclareDiscreteState(6 * len(names))
         # The same held values as one port computed by Drake itself (no Python call when read).
         self.DeclareStateOutputPort("held", index)
+        self._period, self._sensor = period, None
+        self._friction = None if friction is None else tuple(float(x) for x in friction)
+        self._compiled = None
+        if compiled:
+            from heavyarm.systems import compiled as cc
+            p = params or ReachingLawParams()
+            inner = (p.mu ** (p.alpha1 - 1.0) if p.nfal_variant == "printed"
+                     else p.mu ** (p.alpha2 - 1.0) * np.tanh(p.mu / p.phi))
+            U, V = unit_scales(units, scale)
+            self._compiled = dict(
+                chain=cc.ChainModel(model.plant, kin.JOINT_NAMES), law=law,
+                params=[p.eps, p.alpha2, p.mu, p.phi, inner, p.k1, p.beta1, p.k2, p.beta2, float(p.literal_k2),
+                        p.power_alpha, linear_gain], U=U, V=V)
+            self._X, self._out = np.zeros(cc.X_SIZE), np.zeros(21)
+            self._constants()
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         for i, name in enumerate(names):
             self.DeclareVectorOutputPort(
                 name, 6, lambda c, o, i=i: o.SetFromVector(c.get_discrete_state_vector().value()[6 * i:6 * i + 6]),
                 prerequisites_of_calc={self.xd_ticket()})
 
-    def _update(self, context, discrete_state):
+    def _constants(self):
+        from heavyarm.systems import compiled as cc
+        c, sensor = self._compiled, self._sensor
+        S = self._S if self._mixing else np.ones(6)
+        self._P = cc.law_constants(c["chain"], self._Lambda, c["law"], c["params"], c["U"], c["V"], self._scale,
+                                   self._frame, S, self._mixing == "task", self._friction or (0.0, 0.0, 1.0),
+                                   sensor["alpha"] if sensor else 0.0, sensor["at_rest"] if sensor else np.zeros(3))
+
+    def host_force_sensor(self, plant, tau_filter: float, noise: bool = False):
+        """Folds the wrist force sensor and its first-order filter (``parts.add_force_sensor``) into this
+        update (the compiled path only): input ports reaction_forces (the plant's) and, with ``noise``,
+        force_noise (3, N); the filtered reading is a second discrete state, starting at the load at
+        rest, with the state output port F_e (3, N, world frame).  The reading is
+        ``sensors.weld_force_in_world``, filtered as the separate blocks filter it:
+        z_{n+1} = (1 - alpha) z_n + alpha (F_n + noise_n), alpha = 1 - exp(-period / tau_filter)."""
+        from pydrake.common.value import AbstractValue
+        from pydrake.multibody.math import SpatialForce
+        from heavyarm.systems.sensors import weld_joint
+        if self._compiled is None or not tau_filter > 0:
+            raise ValueError("only the compiled update with a filtered sensor hosts the force sensor")
+        joint, at_rest = weld_joint(plant)
+        self._sensor = dict(joint=joint, at_rest=at_rest, alpha=1.0 - np.exp(-self._period / tau_filter))
+        self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
+        self._noise = self.DeclareVectorInputPort("force_noise", 3) if noise else None
+        index = self.DeclareDiscreteState(at_rest)
+        self.DeclareStateOutputPort("F_e", index)
+        self._constants()
+
+    @property
+    def friction(self):
+        """(f_v, f_s, v_s) of the friction compensation this update adds, or None."""
+        return self._friction
+
+    def at_rest(self) -> np.ndarray:
+        """The hosted force sensor's reading of the payload hanging still [N]."""
+        return self._sensor["at_rest"].copy()
+
+    def _initialize(self, context, discrete_state):
+        self._update(context, discrete_state, initial=True)
+
+    def _update(self, context, discrete_state, initial=False):
+        if self._compiled is not None:
+            return self._update_compiled(context, discrete_state, initial)
         x = self._state.Eval(context)
         q, v = x[:6], x[6:]
         dF = None
@@ -200,6 +259,11 @@ class SlidingModeController(LeafSystem):
         tau, s, J = task_space_law(self._model, q, v, self._x_d.Eval(context), self._xdot_d.Eval(context),
                                    self._xddot_d.Eval(context), self._Lambda, self._rho, self._scale, self._frame,
                                    self._S, dF, self._mixing or "task")
+        if self._friction is not None:
+            tau += joint_friction(v, *self._friction)
+        self._hold(context, discrete_state, tau, s, J)
+
+    def _hold(self, context, discrete_state, tau, s, J, tau_f=None):
         h = self._held
         h[:6], h[6:12] = tau, s
         k = 12
@@ -207,5 +271,35 @@ class SlidingModeController(LeafSystem):
             h[k:k + 6] = np.linalg.solve(J.T, tau)
             k += 6
         if self._F_f is not None and not self._mixing:
-            h[k:k + 6] = J[:3].T @ self._F_f.Eval(context)
-        discrete_state.set_value(h)
+            h[k:k + 6] = J[:3].T @ self._F_f.Eval(context) if tau_f is None else tau_f
+        discrete_state.get_mutable_vector(0).SetFromVector(h)
+
+    def _update_compiled(self, context, discrete_state, initial):
+        from heavyarm.systems import compiled as cc
+        X, out = self._X, self._out
+        X[0:12] = self._state.Eval(context)
+        X[cc.X_YD:cc.X_YD + 6] = self._x_d.Eval(context)
+        X[cc.X_YDOT:cc.X_YDOT + 6] = self._xdot_d.Eval(context)
+        X[cc.X_YDDOT:cc.X_YDDOT + 6] = self._xddot_d.Eval(context)
+        if self._mixing:
+            X[cc.X_DF:cc.X_DF + 3] = self._F_f.Eval(context) - self._F_d.Eval(context)
+        elif self._F_f is not None:
+            X[cc.X_DF:cc.X_DF + 3] = self._F_f.Eval(context)        # tau_f = J_v^T F_f (S = ones: no dF term)
+        sensor = self._sensor
+        if sensor is not None:
+            X[cc.X_FJC:cc.X_FJC + 3] = self._reaction.Eval(context)[sensor["joint"]].translational()
+            X[cc.X_FILTER:cc.X_FILTER + 3] = context.get_discrete_state(1).value()
+            if self._noise is not None:
+                X[cc.X_NOISE:cc.X_NOISE + 3] = self._noise.Eval(context)
+        cc.update(self._P, X, out)
+        if self._with_F_p:
+            J = kin.task_kinematics(X[:6], self._frame)[1]
+            self._hold(context, discrete_state, out[:6], out[6:12], J, out[15:21])
+        else:
+            h = self._held
+            h[:12] = out[:12]
+            if self._F_f is not None and not self._mixing:
+                h[12:18] = out[15:21]
+            discrete_state.get_mutable_vector(0).SetFromVector(h)
+        if sensor is not None and not initial:      # the filter is not stepped at initialization
+            discrete_state.get_mutable_vector(1).SetFromVector(out[12:15])

@@ -13,8 +13,11 @@ def diagram_graphviz(scenario, controller: str, max_depth: int = 1) -> str:
     """The Graphviz source of ``controller``'s diagram (``Diagram.GetGraphvizString``).
 
     ``max_depth`` = 1 shows the blocks of figure 5 without the inside of the plant and the baselines.
+    The picture is the diagram of separate blocks (``build(..., fused=False)``: the force sensor, its
+    filter and the friction compensation each drawn as its own block); the fused diagram that runs
+    computes the same equations in fewer callbacks and gives the same results (tests/test_compiled.py).
     """
-    return build(scenario, controller).diagram.GetGraphvizString(max_depth=max_depth)
+    return build(scenario, controller, fused=False).diagram.GetGraphvizString(max_depth=max_depth)
 
 
 def render(dot_text: str, fmt: str = "svg") -> bytes | None:

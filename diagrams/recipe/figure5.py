@@ -88,7 +88,7 @@ def holding_force(body, q) -> np.ndarray:
     return -plant.CalcGravityGeneralizedForces(ctx)
 
 
-def position_law(s, controller: str):
+def position_law(s, controller: str, compiled: bool = True, friction: bool = False):
     """The position loop of ``controller`` on the controllers' model of the arm (eqs. 14-24, and for
     the hybrid laws under a task-space mixing also eq. 26, in the same update).
 
@@ -96,6 +96,9 @@ def position_law(s, controller: str):
     baseline is the same task-space loop with a linear law at ``baselines.omega_n`` (critically
     damped, W = D_y).  Every model is ``controller_model`` (arm and payload), except under the joint
     "additive" mixing, whose reading takes the payload out of the position loop (docs/errata.md P4).
+    ``compiled``: the update in compiled code (``systems.compiled``) rather than the plain functions;
+    ``friction``: the friction compensation of ``controller_model`` added in the same update (for a
+    law whose output is the whole command) instead of by ``parts.add_friction_compensation``.
     """
     dt, mixing = s.time_step, s.force.mixing
     hybrid = controller in HYBRID
@@ -103,17 +106,19 @@ def position_law(s, controller: str):
     if hybrid and mixing == "additive":
         belief = dataclasses.replace(belief, payload_weight=0.0)
     model = ArmModel(parts.model_plant(belief))
+    c = s.controller_model
+    fric = dict(compiled=compiled, friction=(c.f_v, c.f_s, c.v_s) if friction and (c.f_v or c.f_s) else None)
     if hybrid:
         sm = s.sliding_mode
         return SlidingModeController(model, controller, sm.laws, sm.Lambda, dt, sm.reaching_scale, output_F_p=False,
                                      force_input=True, units=sm.units,
                                      mixing=mixing if mixing in TASK_MIXING else None,
-                                     task_selection=s.force.task_selection)
+                                     task_selection=s.force.task_selection, **fric)
     w = s.baselines.omega_n
-    return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w)
+    return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w, **fric)
 
 
-def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True) -> Station:
+def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True, fused: bool = True) -> Station:
     """Figure 5 for ``controller`` on scenario ``s``.
 
     Args:
@@ -123,6 +128,10 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         meshcat: a Meshcat instance to visualise in, or None.
         measure_force: False leaves the force sensor out of the computed-torque diagram, which does
             not use it (the all-C++ benchmark anchor); F_e is then not logged.
+        fused: True (the default) computes the position loop in compiled code, with the force
+            sensor's reading and filter and the friction compensation in the same update where it
+            can (one Python callback per step); False builds every block separately on the plain
+            numpy functions (the oracle the fused diagram is tested against, to 1e-9).
     Returns:
         A ``Station``: the diagram, its plant and the loggers of every signal in ``SIGNALS``.
     """
@@ -144,11 +153,16 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         signals["state_measured"] = state
     if s.plant.boom.model != "rigid":
         signals["plant_state"] = plant.get_state_output_port()
+    law = None
+    if controller != "computed_torque":   # eqs. 14-24, with what a fused update takes in (fused=True)
+        F_f_joint = controller in HYBRID and s.force.mixing not in TASK_MIXING
+        law = position_law(s, controller, compiled=fused, friction=fused and not F_f_joint)
     F_e = None
     if measure_force or controller != "computed_torque":
         F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, arm.state, s.force.sensor_filter, dt,
                                                       sensors.force_noise, sensors.delay_steps, s.duration,
-                                                      [s.seed, 2], delays)
+                                                      [s.seed, 2], delays,
+                                                      host=law if fused and state is arm.state else None)
 
     if controller == "computed_torque":
         tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
@@ -156,8 +170,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e)
         F_f = parts.add_force_loop(builder, s.force.K_fp, plan.F_d, F_e) if controller in HYBRID else None
         task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
-        position = parts.add_position_loop(builder, position_law(s, controller), x_d, state, F_f,
-                                           plan.F_d if task_mixing else None)
+        position = parts.add_position_loop(builder, law, x_d, state, F_f, plan.F_d if task_mixing else None)
         if task_mixing:                 # eq. 26 in task space, inside the position loop's update
             tau_cmd = position.tau
         elif F_f is not None:           # eq. 26 on joints (the earlier readings)
@@ -165,7 +178,8 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         else:
             tau_cmd = position.tau_p
         signals.update(x_d=x_d.x_d, s=position.s)
-    tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
+    if law is None or law.friction is None:     # else the law's update has added it
+        tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)
     tau = parts.add_actuators(builder, s.plant.actuators, limits, dt, tau, holding_force(s.plant, s.trajectory.q_init))
     builder.Connect(tau, plant.get_actuation_input_port())

@@ -159,12 +159,26 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
 
 
 def add_force_sensor(builder, plant, state, tau_filter: float, dt: float, noise: float = 0.0, delay_steps: int = 0,
-                     duration: float = 0.0, seed=0, initial_states: list | None = None):
+                     duration: float = 0.0, seed=0, initial_states: list | None = None, host=None):
     """F_e (3, N, world frame) as a wrist force sensor gives it: the payload weld's reaction
     (``systems.sensors.ForceSensor``, rotated into the world with the joint state ``state``), its
     white noise (``noise`` [N]), the sensor's first-order filter (time constant ``tau_filter`` [s], a C++
     discrete LinearSystem, so the noise is filtered as on the machine) and a delay of ``delay_steps``.
-    The filter and the delay start at the load at rest (appended to ``initial_states``)."""
+    The filter and the delay start at the load at rest (appended to ``initial_states``).
+
+    ``host``: the position loop (a compiled SlidingModeController reading the same ``state``), which
+    then computes the reading and its filter in its own update (``host_force_sensor``: the same
+    equations, one Python callback per step instead of two); only for a filtered sensor, None otherwise.
+    """
+    if host is not None and tau_filter > 0:
+        host.host_force_sensor(plant, tau_filter, noise=noise > 0)
+        _named(builder, host, "position_loop")
+        builder.Connect(plant.get_reaction_forces_output_port(), host.GetInputPort("reaction_forces"))
+        if noise > 0:
+            builder.Connect(_noise_source(builder, [noise] * 3, dt, duration, seed, "force_measurement"),
+                            host.GetInputPort("force_noise"))
+        return add_measurement(builder, host.GetOutputPort("F_e"), [0.0] * 3, delay_steps, dt, duration, seed,
+                               "force_measurement", host.at_rest(), initial_states)
     sensor = _named(builder, ForceSensor(plant, period=dt), "force_sensor")
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(state, sensor.GetInputPort("state"))
@@ -219,7 +233,9 @@ def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None):
     state port that Drake reads without a Python call.
     Returns ports s (6) and either tau (6, task mixing) or tau_p (6) and, with F_f, tau_f (6).
     """
-    smc = _named(builder, controller, "position_loop")
+    smc = controller
+    if not builder.HasSubsystemNamed("position_loop"):     # not yet added as the force sensor's host
+        _named(builder, controller, "position_loop")
     for name in ("x_d", "xdot_d", "xddot_d"):
         builder.Connect(getattr(x_d, name), smc.GetInputPort(name))
     builder.Connect(state, smc.GetInputPort("state"))
@@ -326,14 +342,9 @@ def add_measurement(builder, signal, std, delay_steps: int, dt: float, duration:
     ``delays`` for ``set_initial_state``).  Returns the measured port (``signal`` itself when exact)."""
     std = np.asarray(std, float)
     if std.any():
-        n = int(np.ceil(duration / dt)) + 2
-        rng = np.random.default_rng(seed)
-        noise = rng.normal(size=(len(std), n)) * std[:, None]
-        src = _named(builder, TrajectorySource(PiecewisePolynomial.ZeroOrderHold(np.arange(n) * dt, noise)),
-                     f"{name}_noise")
         add = _named(builder, Adder(2, len(std)), f"{name}_noisy")
         builder.Connect(signal, add.get_input_port(0))
-        builder.Connect(src.get_output_port(), add.get_input_port(1))
+        builder.Connect(_noise_source(builder, std, dt, duration, seed, name), add.get_input_port(1))
         signal = add.get_output_port()
     if delay_steps > 0:
         delay = _named(builder, DiscreteTimeDelay(dt, delay_steps, len(std)), f"{name}_delay")
@@ -342,6 +353,16 @@ def add_measurement(builder, signal, std, delay_steps: int, dt: float, duration:
         if delays is not None:
             delays.append((delay, np.tile(np.asarray(initial, float), delay_steps + 1)))   # Drake keeps steps + 1
     return signal
+
+
+def _noise_source(builder, std, dt: float, duration: float, seed, name: str):
+    """Seeded white noise of standard deviations ``std``, held for each period (a C++ TrajectorySource)."""
+    std = np.asarray(std, float)
+    n = int(np.ceil(duration / dt)) + 2
+    noise = np.random.default_rng(seed).normal(size=(len(std), n)) * std[:, None]
+    src = _named(builder, TrajectorySource(PiecewisePolynomial.ZeroOrderHold(np.arange(n) * dt, noise)),
+                 f"{name}_noise")
+    return src.get_output_port()
 
 
 def add_visualizer(builder, scene_graph, meshcat, rate: float = 30.0):

@@ -1,0 +1,175 @@
+"""The compiled position loop (systems/compiled.py) equals the plain functions it restates, and the
+fused diagram (one Python callback per step) equals the diagram of separate blocks.
+
+Each compiled function is compared with the plain numpy function of the same equation on random
+states; the inverse dynamics of the compiled chain with Drake's on the controllers' model plant; the
+closed loop of ``build(fused=True)`` with ``build(fused=False)`` (the force sensor, its filter and the
+friction compensation as their own blocks, the law on the plain functions) to 1e-9.
+"""
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from heavyarm.diagrams.experiment.scenario import load_scenario
+from heavyarm.diagrams.recipe.parts import model_plant
+from heavyarm.systems import compiled as cc
+from heavyarm.systems import kinematics as kin
+from heavyarm.systems.disturbances import joint_friction
+from heavyarm.systems.dynamics import ArmModel
+from heavyarm.systems.force import PAPER_TASK_S
+from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
+from heavyarm.systems.sensors import weld_force_in_world
+from heavyarm.systems.sliding_mode import scaled_reaching_law, task_space_law, unit_scales
+
+PAPER = load_scenario("paper")
+SEEDS = st.integers(0, 2 ** 32 - 1)
+
+
+def random_state(rng):
+    q = rng.uniform(kin.Q_LOWER, kin.Q_UPPER)
+    return q, rng.normal(size=6) * [0.2, 0.1, 0.1, 1.0, 1.0, 0.1]
+
+
+@pytest.fixture(scope="module")
+def model():
+    return ArmModel(model_plant(PAPER.controller_model))
+
+
+@pytest.fixture(scope="module")
+def chain(model):
+    return cc.ChainModel(model.plant, kin.JOINT_NAMES)
+
+
+@settings(max_examples=40, deadline=None)
+@given(SEEDS, st.sampled_from(kin.FRAMES))
+def test_compiled_kinematics_equal_the_plain_functions(seed, frame):
+    rng = np.random.default_rng(seed)
+    q, v = random_state(rng)
+    w, r = rng.normal(size=(2, 6))
+    y, J = cc.task_kinematics(q, frame == "tool")
+    assert np.allclose(y, kin.task_coordinates(q, frame), rtol=0, atol=1e-12)
+    assert np.allclose(J, kin.task_jacobian(q, frame), rtol=0, atol=1e-12)
+    assert np.allclose(cc.solve_task_jacobian(J, r), np.linalg.solve(J, r), rtol=1e-9, atol=1e-12)
+    assert np.allclose(cc.task_hessian_bilinear(q, v, w, frame == "tool"), kin.task_hessian_bilinear(q, v, w, frame),
+                       rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(SEEDS, st.sampled_from(["ipsmc", "power", "sign", "linear"]), st.sampled_from(["si", "mm"]),
+       st.sampled_from(["force", "inertia"]), st.booleans(), st.sampled_from(["printed", "continuous"]))
+def test_compiled_reaching_laws_equal_the_plain_laws(seed, law, units, scale, literal, variant):
+    p = ReachingLawParams(literal_k2=literal, nfal_variant=variant)
+    rng = np.random.default_rng(seed)
+    s = rng.normal(size=6) * 10.0 ** rng.uniform(-6, 0, size=6)    # inside and outside nfal's mu
+    s[0] = 0.0
+    rho = scaled_reaching_law(make_reaching_law(law, p, 7.0), units, scale)
+    inner = p.mu ** (p.alpha1 - 1.0) if variant == "printed" else p.mu ** (p.alpha2 - 1.0) * np.tanh(p.mu / p.phi)
+    par = np.array([p.eps, p.alpha2, p.mu, p.phi, inner, p.k1, p.beta1, p.k2, p.beta2, float(literal),
+                    p.power_alpha, 7.0])
+    U, V = unit_scales(units, scale)
+    assert np.allclose(cc.reaching(s, cc.LAW_IDS[law], par, U, V), rho(s), rtol=1e-13, atol=0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(SEEDS)
+def test_the_compiled_chain_equals_drakes_inverse_dynamics(model, chain, seed):
+    """D a + C(q, v) w + G on the compiled chain = ArmModel.joint_forces (three Drake calls)."""
+    rng = np.random.default_rng(seed)
+    q, v = random_state(rng)
+    w, a = rng.normal(size=(2, 6))
+    ref = model.joint_forces(q, v, w, a)
+    assert np.allclose(chain.joint_forces(q, v, w, a), ref, rtol=1e-10, atol=1e-9 * np.abs(ref).max())
+
+
+def test_the_chain_reads_the_models_payload_and_link_masses_and_refuses_a_wrong_one():
+    """Another payload and other link masses reach the compiled chain (it is read from the plant),
+    and a chain that differs from its plant is refused when checked."""
+    from heavyarm.diagrams.recipe.plant import ArmBody
+    for body in (ArmBody(payload_weight=0.0), ArmBody(payload_weight=9000.0, link_mass_scales=[1, 2, 0.5, 1, 3, 1])):
+        plant = model_plant(body)
+        chain = cc.ChainModel(plant, kin.JOINT_NAMES)       # checks itself against Drake
+        q, v = random_state(np.random.default_rng(3))
+        assert np.allclose(chain.joint_forces(q, v, v, v), ArmModel(plant).joint_forces(q, v, v, v), rtol=1e-10)
+    wrong = cc.ChainModel(model_plant(ArmBody(payload_weight=4000.0)), kin.JOINT_NAMES)
+    with pytest.raises(ValueError, match="differs from Drake"):
+        wrong.check_against(model_plant(ArmBody(payload_weight=4100.0)))
+
+
+@settings(max_examples=30, deadline=None)
+@given(SEEDS, st.sampled_from(["ipsmc", "power", "sign"]), st.sampled_from(["force", "inertia"]),
+       st.sampled_from([None, "task", "task_additive"]), st.sampled_from(["si", "mm"]))
+def test_the_compiled_update_equals_task_space_law_with_friction_and_the_sensor(model, chain, seed, law, scale,
+                                                                               mixing, units):
+    """``compiled.update`` = eq. 24/26 of ``task_space_law`` + the friction compensation, its tau_f =
+    J_v^T F_f, and the sensor's filter step = (1 - a) z + a (weld_force_in_world + noise)."""
+    rng = np.random.default_rng(seed)
+    q, v = random_state(rng)
+    y_d = kin.task_coordinates(q) + rng.normal(size=6) * 1e-2
+    ydot_d, yddot_d = rng.normal(size=(2, 6)) * 0.1
+    dF, F_Jc, noise, z = rng.normal(size=(4, 3)) * [10.0, 10.0, 4000.0]
+    Lambda = rng.uniform(1e-4, 40.0, size=6)
+    friction = (0.1, 0.5, 1e-3)
+    S = np.array(PAPER_TASK_S) if mixing else np.ones(6)
+    p = ReachingLawParams()
+    rho = scaled_reaching_law(make_reaching_law(law, p), units, scale)
+    tau, s, J = task_space_law(model, q, v, y_d, ydot_d, yddot_d, Lambda, rho, scale, "tool",
+                               S if mixing else None, dF if mixing else None, mixing or "task")
+    tau = tau + joint_friction(v, *friction)
+    U, V = unit_scales(units, scale)
+    par = [p.eps, p.alpha2, p.mu, p.phi, p.mu ** (p.alpha1 - 1.0), p.k1, p.beta1, p.k2, p.beta2, 0.0, p.power_alpha, 0.0]
+    alpha, at_rest = 0.27, np.array([0.0, 0.0, 4000.0])
+    P = cc.law_constants(chain, Lambda, law, par, U, V, scale, "tool", S, mixing == "task", friction, alpha, at_rest)
+    X = np.concatenate([q, v, y_d, ydot_d, yddot_d, dF, F_Jc, noise, z])
+    out = np.zeros(21)
+    cc.update(P, X, out)
+    assert np.allclose(out[:6], tau, rtol=1e-10, atol=1e-9 * np.abs(tau).max())
+    assert np.allclose(out[6:12], s, rtol=1e-12, atol=1e-15)
+    assert np.allclose(out[12:15], (1 - alpha) * z + alpha * (weld_force_in_world(F_Jc, q, at_rest) + noise),
+                       rtol=1e-12, atol=1e-9)
+    assert np.allclose(out[15:21], J[:3].T @ dF, rtol=1e-12, atol=1e-9)
+    X[cc.X_FJC:cc.X_FJC + 3] = 0.0           # before the plant's first step: the load at rest
+    cc.update(P, X, out)
+    assert np.allclose(out[12:15], (1 - alpha) * z + alpha * (at_rest + noise), rtol=1e-12)
+
+
+def _run(s, controller, fused):
+    from pydrake.systems.analysis import Simulator
+    from heavyarm.diagrams.recipe.figure5 import build
+    from heavyarm.diagrams.recipe.parts import set_initial_state
+    b = build(s, controller, fused=fused)
+    sim = Simulator(b.diagram)
+    ctx = sim.get_mutable_context()
+    set_initial_state(b.plant, b.plant.GetMyMutableContextFromRoot(ctx), s.trajectory.q_init, b.delays, ctx)
+    sim.Initialize()
+    sim.AdvanceTo(s.duration)
+    return {name: log.FindLog(ctx).data() for name, log in b.loggers.items()}
+
+
+@pytest.mark.parametrize("controller", ["ipsmc", "power", "sign", "impedance"])
+def test_the_fused_diagram_equals_the_diagram_of_separate_blocks(controller):
+    """The paper's first 1.5 s (the telescopes leave their stops, the plan accelerates): state, command
+    and every logged signal equal to 1e-9 (relative to each signal's size).  Over the whole 10 s the
+    power law's loop amplifies rounding (its gain |s|^-1/2 grows without bound as s -> 0): see
+    reports/benchmark.md."""
+    s = dataclasses.replace(PAPER, duration=1.5)
+    a, b = _run(s, controller, True), _run(s, controller, False)
+    assert set(a) == set(b)
+    for name in a:
+        assert np.allclose(a[name], b[name], rtol=0, atol=1e-9 * max(1.0, np.abs(b[name]).max())), name
+
+
+def test_the_fused_sensor_keeps_noise_and_the_joint_mixing():
+    """Force noise (filtered inside the update), joint noise (the sensor then stays a block, as it
+    reads the true state), and the joint-space additive mixing (tau_f from the same update, the
+    friction compensation then a block): equal to the separate blocks.  (A measurement delay also
+    keeps the sensor a block, since the law then reads a delayed state; the delayed loop amplifies
+    rounding about twofold per period at the start, so it is not compared in closed loop.)"""
+    for over in ({"plant.sensors.force_noise": 30.0},
+                 {"plant.sensors.position_noise_m": 1e-4, "plant.sensors.force_noise": 30.0},
+                 {"force.mixing": "additive"}):
+        s = load_scenario("paper", overrides={"duration": 0.6, **over})
+        a, b = _run(s, "ipsmc", True), _run(s, "ipsmc", False)
+        for name in a:
+            assert np.allclose(a[name], b[name], rtol=0, atol=1e-9 * max(1.0, np.abs(b[name]).max())), (over, name)
