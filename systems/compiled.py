@@ -433,61 +433,66 @@ def _merged(M_A, M_B):
     return SpatialInertia(m, com, UnitInertia(G[0, 0], G[1, 1], G[2, 2], G[0, 1], G[0, 2], G[1, 2]))
 
 
-# The constants of one controller (``law_constants``) and its per-step inputs, as flat arrays:
-P_LAMBDA, P_LAW, P_PARAMS, P_U, P_V, P_INERTIA, P_TOOL, P_S, P_TASK, P_FRICTION, P_ALPHA, P_AT_REST, P_CHAIN = (
-    0, 6, 7, 19, 25, 31, 32, 33, 39, 40, 43, 44, 47)
-X_STATE, X_YD, X_YDOT, X_YDDOT, X_DF, X_FJC, X_NOISE, X_FILTER, X_SIZE = 0, 12, 18, 24, 30, 33, 36, 39, 42
+# The constants of one controller (``law_constants``), as a flat array:
+P_LAMBDA, P_LAW, P_PARAMS, P_U, P_V, P_INERTIA, P_TOOL, P_S, P_TASK, P_FRICTION, P_ALPHA, P_AT_REST, P_FORCE, \
+    P_TAU_F, P_CHAIN = 0, 6, 7, 19, 25, 31, 32, 33, 39, 40, 43, 44, 47, 48, 49
+# ... and its packed inputs u: [q, v (12), y_d, ydot_d, yddot_d (18), F_f (3, with a force loop), F_d (3, task mixing)]
+U_Y, U_F_F, U_F_D = 12, 30, 33
 
 
 def law_constants(chain: ChainModel, Lambda, law: str, params, U, V, scale: str, frame: str, S, task: bool,
-                  friction=(0.0, 0.0, 1.0), alpha: float = 0.0, at_rest=(0.0, 0.0, 0.0)) -> np.ndarray:
+                  friction=(0.0, 0.0, 1.0), alpha: float = 0.0, at_rest=(0.0, 0.0, 0.0), force: int = 0,
+                  tau_f_at: int = -1) -> np.ndarray:
     """The flat constants of ``update``: Lambda (6), the law (``LAW_IDS``) and its parameters
     (``reaching``), the unit scales U, V (6 each), W = D_y (``scale == "inertia"``), the frame, the task
     selection S (6; ones for none), ``task`` (S on Lambda and rho), the believed friction [f_v, f_s,
     v_s], the force sensor's filter coefficient ``alpha`` (0: no sensor in the update) and its reading
-    at rest, then the chain (``ChainModel.flat``)."""
+    at rest, which force inputs u holds (``force``: 0 none, 1 F_f, 2 F_f and F_d), where tau_f goes in
+    the held vector (``tau_f_at``, -1: nowhere), then the chain (``ChainModel.flat``)."""
     head = np.concatenate([np.broadcast_to(np.asarray(Lambda, float), (6,)), [float(LAW_IDS[law])],
                            np.asarray(params, float), U, V, [float(scale == "inertia"), float(frame == "tool")],
                            np.asarray(S, float), [float(task)], np.asarray(friction, float), [float(alpha)],
-                           np.asarray(at_rest, float)])
+                           np.asarray(at_rest, float), [float(force), float(tau_f_at)]])
     assert len(head) == P_CHAIN
     return np.ascontiguousarray(np.concatenate([head, chain.flat]))
 
 
 @njit(cache=True)
-def update(P, X, out):
+def update(P, u, F_Jc, noise, held, z, step_filter):
     """One period of the position loop: ``sliding_mode.task_space_law`` (eq. 24; with the task
     selection, eq. 26 in task space) plus the believed friction f_v qdot + f_s tanh(qdot / v_s)
-    (``parts.add_friction_compensation``), and, with a sensor (alpha > 0), the force sensor's next
-    filtered reading (``sensors.weld_force_in_world`` plus the noise, through the first-order filter
-    z+ = (1 - alpha) z + alpha F, as ``parts.add_force_sensor``'s LinearSystem).
+    (``parts.add_friction_compensation``), and, with a sensor (alpha > 0) and ``step_filter``, the
+    force sensor's next filtered reading (``sensors.weld_force_in_world`` of the weld's reaction
+    ``F_Jc`` plus the ``noise``, through z+ = (1 - alpha) z + alpha F, as ``parts.add_force_sensor``'s
+    LinearSystem), in place in ``z``.
 
-    ``P``: ``law_constants``; ``X``: [q, v (12), y_d, ydot_d, yddot_d (18), F_f - F_d (3), the weld's
-    reaction in the tool frame (3), the force noise (3), the filter state (3)].
-    Writes [tau (6), s (6), z+ (3), J_v^T X_DF (6)] into ``out``."""
+    ``P``: ``law_constants``; ``u``: the packed inputs (U_*).  Writes tau (6) and s (6) into
+    ``held[0:12]`` and, where P says, tau_f = J_v^T F_f (the joint-space mixings)."""
     n = 6
     chain = P[P_CHAIN:]
-    q, v = X[0:6], X[6:12]
-    y_d, ydot_d, yddot_d = X[X_YD:X_YD + 6], X[X_YDOT:X_YDOT + 6], X[X_YDDOT:X_YDDOT + 6]
+    q, v = u[0:6], u[6:12]
     tool = P[P_TOOL] != 0.0
+    force = int(P[P_FORCE])
+    dF = np.zeros(3)
+    if force == 2:
+        for i in range(3):
+            dF[i] = u[U_F_F + i] - u[U_F_D + i]
     y, J = task_kinematics(q, tool)
-    e = np.empty(n)
-    s = np.empty(n)
     ydot = _mv(J, v)
+    task = P[P_TASK] != 0.0
+    e, e_dot, s = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
-        e[i] = y_d[i] - y[i]
-    e_dot = ydot_d - ydot
-    for i in range(n):
+        e[i] = u[U_Y + i] - y[i]
+        e_dot[i] = u[U_Y + 6 + i] - ydot[i]
         s[i] = e_dot[i] + P[P_LAMBDA + i] * e[i]
     r = reaching(s, int(P[P_LAW]), P[P_PARAMS:P_U], P[P_U:P_V], P[P_V:P_INERTIA])
-    task = P[P_TASK] != 0.0
     delta_dot, delta_ddot = np.empty(n), np.empty(n)
     for i in range(n):
         Lm = P[P_LAMBDA + i] * P[P_S + i] if task else P[P_LAMBDA + i]
         if task:
             r[i] = P[P_S + i] * r[i]
-        delta_dot[i] = ydot_d[i] + Lm * e[i]
-        delta_ddot[i] = yddot_d[i] + Lm * e_dot[i]
+        delta_dot[i] = u[U_Y + 6 + i] + Lm * e[i]
+        delta_ddot[i] = u[U_Y + 12 + i] + Lm * e_dot[i]
     qdot_r = solve_task_jacobian(J, delta_dot)
     acc = delta_ddot - task_hessian_bilinear(q, v, qdot_r, tool)
     if P[P_INERTIA] != 0.0:
@@ -495,22 +500,25 @@ def update(P, X, out):
     else:
         tau = joint_forces(chain, q, v, qdot_r, solve_task_jacobian(J, acc)) + _mtv(J, r)
     for i in range(3):
-        w = (1.0 - P[P_S + i]) * X[X_DF + i]
+        w = (1.0 - P[P_S + i]) * dF[i]
         for j in range(n):
             tau[j] += J[i, j] * w
     f_v, f_s, v_s = P[P_FRICTION], P[P_FRICTION + 1], P[P_FRICTION + 2]
     if f_v != 0.0 or f_s != 0.0:
         for j in range(n):
             tau[j] += f_v * v[j] + f_s * math.tanh(v[j] / v_s)
-    out[0:6] = tau
-    out[6:12] = s
-    for j in range(n):          # tau_f = J_v^T F_f of the joint-space mixings (X_DF holds F_f there)
-        out[15 + j] = J[0, j] * X[X_DF] + J[1, j] * X[X_DF + 1] + J[2, j] * X[X_DF + 2]
+    for j in range(n):
+        held[j] = tau[j]
+        held[6 + j] = s[j]
+    k = int(P[P_TAU_F])
+    if k >= 0:                  # tau_f = J_v^T F_f of the joint-space mixings
+        for j in range(n):
+            held[k + j] = J[0, j] * u[U_F_F] + J[1, j] * u[U_F_F + 1] + J[2, j] * u[U_F_F + 2]
     alpha = P[P_ALPHA]
-    if alpha > 0.0:
-        F = weld_force(X[X_FJC:X_FJC + 3], q, P[P_AT_REST:P_AT_REST + 3])
+    if alpha > 0.0 and step_filter:
+        F = weld_force(F_Jc, q, P[P_AT_REST:P_AT_REST + 3])
         for i in range(3):
-            out[12 + i] = (1.0 - alpha) * X[X_FILTER + i] + alpha * (F[i] + X[X_NOISE + i])
+            z[i] = (1.0 - alpha) * z[i] + alpha * (F[i] + noise[i])
 
 
 @njit(cache=True)

@@ -52,6 +52,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from heavyarm.systems import compiled as cc
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems.disturbances import joint_friction
 from heavyarm.systems.dynamics import ArmModel
@@ -61,6 +62,7 @@ from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
 SCALES = ("force", "inertia")
 UNITS = ("si", "mm")
 TASK_MIXING = ("task", "task_additive")
+_ZERO3 = np.zeros(3)
 _TRANSLATIONAL = np.array([True, True, True, False, False, True])   # p_x, p_y, p_z, sigma [m]
 
 
@@ -186,11 +188,10 @@ class SlidingModeController(LeafSystem):
         index = self.DeclareDiscreteState(6 * len(names))
         # The same held values as one port computed by Drake itself (no Python call when read).
         self.DeclareStateOutputPort("held", index)
-        self._period, self._sensor = period, None
+        self._period, self._sensor, self._packed = period, None, None
         self._friction = None if friction is None else tuple(float(x) for x in friction)
         self._compiled = None
         if compiled:
-            from heavyarm.systems import compiled as cc
             p = params or ReachingLawParams()
             inner = (p.mu ** (p.alpha1 - 1.0) if p.nfal_variant == "printed"
                      else p.mu ** (p.alpha2 - 1.0) * np.tanh(p.mu / p.phi))
@@ -199,7 +200,6 @@ class SlidingModeController(LeafSystem):
                 chain=cc.ChainModel(model.plant, kin.JOINT_NAMES), law=law,
                 params=[p.eps, p.alpha2, p.mu, p.phi, inner, p.k1, p.beta1, p.k2, p.beta2, float(p.literal_k2),
                         p.power_alpha, linear_gain], U=U, V=V)
-            self._X, self._out = np.zeros(cc.X_SIZE), np.zeros(21)
             self._constants()
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -209,12 +209,27 @@ class SlidingModeController(LeafSystem):
                 prerequisites_of_calc={self.xd_ticket()})
 
     def _constants(self):
-        from heavyarm.systems import compiled as cc
         c, sensor = self._compiled, self._sensor
         S = self._S if self._mixing else np.ones(6)
+        force = 2 if self._mixing else (1 if self._F_f is not None else 0)
+        tau_f_at = 18 if self._with_F_p else 12
         self._P = cc.law_constants(c["chain"], self._Lambda, c["law"], c["params"], c["U"], c["V"], self._scale,
                                    self._frame, S, self._mixing == "task", self._friction or (0.0, 0.0, 1.0),
-                                   sensor["alpha"] if sensor else 0.0, sensor["at_rest"] if sensor else np.zeros(3))
+                                   sensor["alpha"] if sensor else 0.0, sensor["at_rest"] if sensor else np.zeros(3),
+                                   force, tau_f_at if force == 1 else -1)
+
+    @property
+    def compiled(self) -> bool:
+        """True when the update runs the compiled law (``systems.compiled.update``)."""
+        return self._compiled is not None
+
+    def pack_inputs(self):
+        """The sizes of the one input port ``inputs`` that the compiled update then reads instead of the
+        named ones: [state (12), x_d, xdot_d, xddot_d (6 each), F_f (3, if declared), F_d (3, if declared)],
+        in that order (``parts.add_position_loop`` feeds it with a C++ Multiplexer: one Eval per step)."""
+        sizes = [12, 6, 6, 6] + ([3] if self._F_f is not None else []) + ([3] if self._F_d is not None else [])
+        self._packed = self.DeclareVectorInputPort("inputs", sum(sizes))
+        return sizes
 
     def host_force_sensor(self, plant, tau_filter: float, noise: bool = False):
         """Folds the wrist force sensor and its first-order filter (``parts.add_force_sensor``) into this
@@ -263,7 +278,7 @@ class SlidingModeController(LeafSystem):
             tau += joint_friction(v, *self._friction)
         self._hold(context, discrete_state, tau, s, J)
 
-    def _hold(self, context, discrete_state, tau, s, J, tau_f=None):
+    def _hold(self, context, discrete_state, tau, s, J):
         h = self._held
         h[:6], h[6:12] = tau, s
         k = 12
@@ -271,35 +286,23 @@ class SlidingModeController(LeafSystem):
             h[k:k + 6] = np.linalg.solve(J.T, tau)
             k += 6
         if self._F_f is not None and not self._mixing:
-            h[k:k + 6] = J[:3].T @ self._F_f.Eval(context) if tau_f is None else tau_f
+            h[k:k + 6] = J[:3].T @ self._F_f.Eval(context)
         discrete_state.get_mutable_vector(0).SetFromVector(h)
 
     def _update_compiled(self, context, discrete_state, initial):
-        from heavyarm.systems import compiled as cc
-        X, out = self._X, self._out
-        X[0:12] = self._state.Eval(context)
-        X[cc.X_YD:cc.X_YD + 6] = self._x_d.Eval(context)
-        X[cc.X_YDOT:cc.X_YDOT + 6] = self._xdot_d.Eval(context)
-        X[cc.X_YDDOT:cc.X_YDDOT + 6] = self._xddot_d.Eval(context)
-        if self._mixing:
-            X[cc.X_DF:cc.X_DF + 3] = self._F_f.Eval(context) - self._F_d.Eval(context)
-        elif self._F_f is not None:
-            X[cc.X_DF:cc.X_DF + 3] = self._F_f.Eval(context)        # tau_f = J_v^T F_f (S = ones: no dF term)
-        sensor = self._sensor
-        if sensor is not None:
-            X[cc.X_FJC:cc.X_FJC + 3] = self._reaction.Eval(context)[sensor["joint"]].translational()
-            X[cc.X_FILTER:cc.X_FILTER + 3] = context.get_discrete_state(1).value()
-            if self._noise is not None:
-                X[cc.X_NOISE:cc.X_NOISE + 3] = self._noise.Eval(context)
-        cc.update(self._P, X, out)
-        if self._with_F_p:
-            J = kin.task_kinematics(X[:6], self._frame)[1]
-            self._hold(context, discrete_state, out[:6], out[6:12], J, out[15:21])
+        held = discrete_state.get_mutable_value(0)
+        if self._packed is not None:
+            u = self._packed.Eval(context)
         else:
-            h = self._held
-            h[:12] = out[:12]
-            if self._F_f is not None and not self._mixing:
-                h[12:18] = out[15:21]
-            discrete_state.get_mutable_vector(0).SetFromVector(h)
-        if sensor is not None and not initial:      # the filter is not stepped at initialization
-            discrete_state.get_mutable_vector(1).SetFromVector(out[12:15])
+            u = np.concatenate([p.Eval(context) for p in (self._state, self._x_d, self._xdot_d, self._xddot_d,
+                                                          self._F_f, self._F_d) if p is not None])
+        sensor = self._sensor
+        if sensor is None:
+            cc.update(self._P, u, _ZERO3, _ZERO3, held, _ZERO3, False)
+        else:       # discrete_state starts as a copy of the current state: z_n, stepped in place
+            cc.update(self._P, u, self._reaction.Eval(context)[sensor["joint"]].translational(),
+                      _ZERO3 if self._noise is None else self._noise.Eval(context), held,
+                      discrete_state.get_mutable_value(1), not initial)   # the filter is not stepped at t = 0
+        if self._with_F_p:
+            J = kin.task_kinematics(u[:6], self._frame)[1]
+            held[12:18] = np.linalg.solve(J.T, held[:6])

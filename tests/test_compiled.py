@@ -109,6 +109,8 @@ def test_the_compiled_update_equals_task_space_law_with_friction_and_the_sensor(
     y_d = kin.task_coordinates(q) + rng.normal(size=6) * 1e-2
     ydot_d, yddot_d = rng.normal(size=(2, 6)) * 0.1
     dF, F_Jc, noise, z = rng.normal(size=(4, 3)) * [10.0, 10.0, 4000.0]
+    if not mixing:
+        dF = np.zeros(3)
     Lambda = rng.uniform(1e-4, 40.0, size=6)
     friction = (0.1, 0.5, 1e-3)
     S = np.array(PAPER_TASK_S) if mixing else np.ones(6)
@@ -120,18 +122,26 @@ def test_the_compiled_update_equals_task_space_law_with_friction_and_the_sensor(
     U, V = unit_scales(units, scale)
     par = [p.eps, p.alpha2, p.mu, p.phi, p.mu ** (p.alpha1 - 1.0), p.k1, p.beta1, p.k2, p.beta2, 0.0, p.power_alpha, 0.0]
     alpha, at_rest = 0.27, np.array([0.0, 0.0, 4000.0])
-    P = cc.law_constants(chain, Lambda, law, par, U, V, scale, "tool", S, mixing == "task", friction, alpha, at_rest)
-    X = np.concatenate([q, v, y_d, ydot_d, yddot_d, dF, F_Jc, noise, z])
-    out = np.zeros(21)
-    cc.update(P, X, out)
-    assert np.allclose(out[:6], tau, rtol=1e-10, atol=1e-9 * np.abs(tau).max())
-    assert np.allclose(out[6:12], s, rtol=1e-12, atol=1e-15)
-    assert np.allclose(out[12:15], (1 - alpha) * z + alpha * (weld_force_in_world(F_Jc, q, at_rest) + noise),
+    force = 2 if mixing else 1                 # task mixing: F_f and F_d; else F_f for tau_f = J_v^T F_f
+    P = cc.law_constants(chain, Lambda, law, par, U, V, scale, "tool", S, mixing == "task", friction, alpha, at_rest,
+                         force, -1 if mixing else 12)
+    F_f = rng.normal(size=3) * 100.0
+    u = np.concatenate([q, v, y_d, ydot_d, yddot_d, F_f] + ([F_f - dF] if mixing else []))
+    held = np.zeros(18)
+    z1 = z.copy()
+    cc.update(P, u, F_Jc, noise, held, z1, True)
+    assert np.allclose(held[:6], tau, rtol=1e-10, atol=1e-9 * np.abs(tau).max())
+    assert np.allclose(held[6:12], s, rtol=1e-12, atol=1e-15)
+    assert np.allclose(z1, (1 - alpha) * z + alpha * (weld_force_in_world(F_Jc, q, at_rest) + noise),
                        rtol=1e-12, atol=1e-9)
-    assert np.allclose(out[15:21], J[:3].T @ dF, rtol=1e-12, atol=1e-9)
-    X[cc.X_FJC:cc.X_FJC + 3] = 0.0           # before the plant's first step: the load at rest
-    cc.update(P, X, out)
-    assert np.allclose(out[12:15], (1 - alpha) * z + alpha * (at_rest + noise), rtol=1e-12)
+    if not mixing:
+        assert np.allclose(held[12:18], J[:3].T @ F_f, rtol=1e-12, atol=1e-9)
+    z2 = z.copy()
+    cc.update(P, u, np.zeros(3), noise, held, z2, True)    # before the plant's first step: the load at rest
+    assert np.allclose(z2, (1 - alpha) * z + alpha * (at_rest + noise), rtol=1e-12)
+    z3 = z.copy()
+    cc.update(P, u, F_Jc, noise, held, z3, False)          # at initialization the filter is not stepped
+    assert np.array_equal(z3, z)
 
 
 def _run(s, controller, fused):

@@ -236,13 +236,19 @@ def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None):
     smc = controller
     if not builder.HasSubsystemNamed("position_loop"):     # not yet added as the force sensor's host
         _named(builder, controller, "position_loop")
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(getattr(x_d, name), smc.GetInputPort(name))
-    builder.Connect(state, smc.GetInputPort("state"))
-    if F_f is not None:
-        builder.Connect(F_f, smc.GetInputPort("F_f"))
-    if F_d is not None:
-        builder.Connect(F_d, smc.GetInputPort("F_d"))
+    ports = [("state", state)] + [(name, getattr(x_d, name)) for name in ("x_d", "xdot_d", "xddot_d")]
+    ports += [(name, p) for name, p in (("F_f", F_f), ("F_d", F_d)) if p is not None]
+    if smc.compiled:        # one C++ Multiplexer into one port: the update reads its inputs with one Eval
+        sizes = smc.pack_inputs()
+        if len(sizes) != len(ports):
+            raise ValueError("the position loop's force inputs do not match its ports")
+        mux = _named(builder, Multiplexer(sizes), "position_loop_inputs")
+        for i, (_, port) in enumerate(ports):
+            builder.Connect(port, mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(), smc.GetInputPort("inputs"))
+    else:
+        for name, port in ports:
+            builder.Connect(port, smc.GetInputPort(name))
     held = _named(builder, Demultiplexer(6 * len(smc.held_names), 6), "position_loop_outputs")
     builder.Connect(smc.GetOutputPort("held"), held.get_input_port())
     return SimpleNamespace(**{name: held.get_output_port(i) for i, name in enumerate(smc.held_names)})
