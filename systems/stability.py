@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heavyarm.systems import kinematics as kin
+from heavyarm.systems.compiled import task_kinematics     # = kin.task_jacobian (tests/test_compiled.py)
 from heavyarm.systems.sliding_mode import unit_scales
 
 SIGMA = 0.2785      # Lemma 1, eq. (27)
@@ -89,16 +90,22 @@ def lyapunov_check(model, t, q, s, eps: float, phi: float, K, units: str = "si",
                    after: float = 1.0, frame: str = "tool") -> LyapunovCheck:
     """V(t) = 1/2 s^T D_x s over a log (t (n), q (n, 6), s (n, 6) in SI) against bound (40)."""
     t, q, s = np.asarray(t), np.asarray(q), np.asarray(s)
-    V = np.empty(len(t))
+    if scale == "inertia":     # ds/dt = -rho(s): unit mass, s in the law's units
+        sk, Dk = s * unit_scales(units, scale)[0], np.broadcast_to(np.eye(6), (len(t), 6, 6))
+    else:                      # task_inertia at every sample, stacked (the same products, batched)
+        tool = frame == "tool"
+        kin._check_frame(frame)
+        Ji = np.linalg.inv(np.array([task_kinematics(qk, tool)[1] for qk in q]).reshape(-1, 6, 6))
+        D = np.array([model.mass_matrix(qk) for qk in q]).reshape(-1, 6, 6)
+        sk, Dk = s, np.swapaxes(Ji, 1, 2) @ D @ Ji
+        if units != "si":
+            U, _ = unit_scales(units, "force")
+            sk, Dk = s * U, 1e3 * Dk / np.outer(U, U)
+    V = 0.5 * np.einsum("ki,kij,kj->k", sk, Dk, sk)
     lam_max, lam_min = 0.0, np.inf
-    for k in range(len(t)):
-        if scale == "inertia":     # ds/dt = -rho(s): unit mass, s in the law's units
-            sk, Dk = s[k] * unit_scales(units, scale)[0], np.eye(6)
-        else:
-            sk, Dk = to_law_units(s[k], task_inertia(model, q[k], frame), units)
-        V[k] = lyapunov_V(sk, Dk)
+    if len(t):
         ev = np.linalg.eigvalsh(Dk)
-        lam_max, lam_min = max(lam_max, ev[-1]), min(lam_min, ev[0])
+        lam_max, lam_min = float(ev[:, -1].max()), float(ev[:, 0].min())
     bound, lam = bound_40(eps, phi, K, lam_max)
     bound_n = bound_40(eps, phi, K, lam_max, n_axes=s.shape[1])[0]
     late = t >= after

@@ -24,12 +24,14 @@ STOP_TIME = 0.2             # s on a stop the plan does not go to that counts as
                             # stop, not the controller, is then carrying the arm
 SATURATION_CHECK = 0.5      # s between checks of the saturation share
 PROGRESS_EVERY = 0.1        # s of simulated time between progress calls
+MONITOR_PERIOD = 0.01       # s between the monitor's checks of the state (a divergence is seen within it)
 
 
 class _Monitor:
     """The Simulator's monitor (called after every step): stops a run that diverges and reports
-    progress.  Checks the plant state every step (NaN, a joint out of its range) and, every
-    ``SATURATION_CHECK`` s, whether the actuators were saturated more than half the time since 1 s."""
+    progress.  Checks the plant state every ``MONITOR_PERIOD`` (NaN, a joint out of its range, a joint
+    resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s, whether the actuators
+    were saturated more than half the time since 1 s.  Between checks a call only counts the step."""
 
     def __init__(self, station, plant_context, controller, T, dt, progress):
         self.plant, self.ctx, self.actuated = station.plant, plant_context, station.actuated
@@ -38,9 +40,15 @@ class _Monitor:
         self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
         self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
         self.plan_q, self.dt = station.plan_rows[:6], dt
-        self.on_stop_steps, self.stop_limit = np.zeros(6), int(round(STOP_TIME / dt))
+        self.every = max(1, int(round(MONITOR_PERIOD / dt)))
+        self.calls, self.ok = self.every - 1, EventStatus.Succeeded()   # the first step is checked
+        self.on_stop_checks, self.stop_limit = np.zeros(6), int(round(STOP_TIME / (dt * self.every)))
 
     def __call__(self, root_context):
+        self.calls += 1
+        if self.calls < self.every:
+            return self.ok
+        self.calls = 0
         t = root_context.get_time()
         x = self.plant.GetPositionsAndVelocities(self.ctx)
         if not np.isfinite(x).all():
@@ -52,9 +60,9 @@ class _Monitor:
         q_r = self.plan_q[:, min(int(round(t / self.dt)), self.plan_q.shape[1] - 1)]
         low = (q < Q_LOWER + ON_STOP) & (q_r > Q_LOWER + OFF_PLAN)
         high = (q > Q_UPPER - ON_STOP) & (q_r < Q_UPPER - OFF_PLAN)
-        self.on_stop_steps = np.where(low | high, self.on_stop_steps + 1, 0)
-        if (self.on_stop_steps > self.stop_limit).any():
-            i = int(np.argmax(self.on_stop_steps))
+        self.on_stop_checks = np.where(low | high, self.on_stop_checks + 1, 0)
+        if (self.on_stop_checks > self.stop_limit).any():
+            i = int(np.argmax(self.on_stop_checks))
             return self._stop(t, f"{JOINT_NAMES[i]} rests on its {'lower' if low[i] else 'upper'} stop, where the "
                               f"plan does not go, for {STOP_TIME:g} s")
         if t >= self.next_sat:
@@ -66,7 +74,7 @@ class _Monitor:
         if self.progress is not None and t >= self.next_progress:
             self.next_progress += PROGRESS_EVERY
             self.progress(self.controller, t, self.T)
-        return EventStatus.Succeeded()
+        return self.ok
 
     def _stop(self, t, why):
         self.reason = f"{why} at t = {t:.3f} s"

@@ -147,7 +147,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     q0 = np.asarray(s.trajectory.q_init, float)
     state = parts.add_measurement(builder, arm.state, joint_noise(sensors), sensors.delay_steps, dt, s.duration,
                                   [s.seed, 1], "joint_sensors", np.concatenate([q0, np.zeros(6)]), delays)
-    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass)
+    tr = s.trajectory
+    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass,
+                          key=(tr.kind, tuple(tr.q_init), tuple(tr.q_end), tr.plan_duration))
     signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     if sensors.enabled:
         signals["state_measured"] = state

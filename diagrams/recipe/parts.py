@@ -141,16 +141,31 @@ def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float 
     return times, rows
 
 
-def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
+_PLANS: dict = {}        # sampled plans by the key their caller gives (add_plan), the last few kept
+
+
+def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key=None):
     """The trajectory source and the force reference of figure 5.
 
     The plan is sampled once at the controller's instants and replayed by a C++ TrajectorySource
     (first-order hold through the samples, so exact at every update).  ``payload_mass`` [kg] is what
     the controllers believe the payload weighs (F_d = F_I of eqs. 12 and 25).
+    ``key``: a hashable description of ``plan`` (None: none); the samples of a plan with the same key,
+    duration, period and payload are sampled once per process (every controller of a comparison
+    replays the same plan) and shared read-only.
     Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
     and ``rows`` (the samples, 39 x n).
     """
-    times, rows = sample_plan(plan, duration, dt, payload_mass)
+    full = None if key is None else (key, float(duration), float(dt), float(payload_mass))
+    if full is not None and full in _PLANS:
+        times, rows = _PLANS[full]
+    else:
+        times, rows = sample_plan(plan, duration, dt, payload_mass)
+        rows.setflags(write=False)
+        if full is not None:
+            while len(_PLANS) >= 4:
+                _PLANS.pop(next(iter(_PLANS)))
+            _PLANS[full] = times, rows
     src = _named(builder, TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, rows)), "plan")
     split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), "plan_signals")
     builder.Connect(src.get_output_port(), split.get_input_port())
