@@ -183,3 +183,18 @@ def test_the_fused_sensor_keeps_noise_and_the_joint_mixing():
         a, b = _run(s, "ipsmc", True), _run(s, "ipsmc", False)
         for name in a:
             assert np.allclose(a[name], b[name], rtol=0, atol=1e-9 * max(1.0, np.abs(b[name]).max())), (over, name)
+
+
+def test_runs_on_two_processes_equal_the_runs_one_by_one():
+    """``simulate_many`` on a forked worker gives every controller's result exactly as ``simulate``."""
+    from heavyarm.diagrams.experiment.simulation import simulate, simulate_many
+    s = dataclasses.replace(PAPER, duration=0.3)
+    names = ["ipsmc", "computed_torque", "impedance"]
+    seen = []
+    many = simulate_many(s, names, done=lambda c, r: seen.append(c), workers=2)
+    assert list(many) == names and sorted(seen) == sorted(names)
+    for c in names:
+        one = simulate(s, c)
+        for k in one.signals:
+            assert np.array_equal(many[c].signals[k], one.signals[k]), (c, k)
+        assert many[c].metrics.tracking["y"].rms == one.metrics.tracking["y"].rms

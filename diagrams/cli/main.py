@@ -118,14 +118,11 @@ def controller_list(values) -> list[str]:
 
 def _simulate_all(scenario, controllers, where: str) -> tuple[dict, Progress]:
     from heavyarm.diagrams.experiment.scenario import check_memory
-    from heavyarm.diagrams.experiment.simulation import simulate
+    from heavyarm.diagrams.experiment.simulation import simulate_many
     check_memory(scenario, len(controllers), where)
     progress = Progress()
-    results = {}
-    try:
-        for c in controllers:
-            results[c] = simulate(scenario, c, progress=progress)
-            progress.done(c, results[c])
+    try:        # on up to two processes (the runs are independent: the same results as one by one)
+        results = simulate_many(scenario, controllers, progress=progress, done=progress.done)
     finally:
         if progress.open:
             progress.say("")

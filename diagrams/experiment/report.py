@@ -69,21 +69,55 @@ def _deg(unit: str) -> tuple[float, str]:
     return (180 / np.pi, unit.replace("rad", "deg")) if unit.startswith("rad") else (1.0, unit)
 
 
-def _figures(results: dict, scenario: Scenario, fig_dir: Path) -> list[tuple[str, str]]:
+def _figures(results: dict, scenario: Scenario, fig_dir: Path, workers: int | None = None) -> list[tuple[str, str]]:
     """Every figure of the report (PNG into ``fig_dir``); returns [(file name, caption)].  Each
-    controller has its colour of ``COLORS`` in every figure."""
+    controller has its colour of ``COLORS`` in every figure.
+
+    The figures are laid out and rendered by ``workers`` processes (default: up to 2 cores; forked,
+    so they share the results without copying), each rendering every ``workers``-th figure; the
+    files are the same as from one process."""
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    workers = workers or min(2, os.cpu_count() or 1)
+    if workers < 2 or not hasattr(os, "fork"):
+        return _draw_figures(results, scenario, fig_dir, 0, 1)
+    children = []
+    try:
+        for k in range(1, workers):
+            pid = os.fork()
+            if pid == 0:                # the worker: its share of the figures, then leave at once
+                code = 1
+                try:
+                    _draw_figures(results, scenario, fig_dir, k, workers)
+                    code = 0
+                except BaseException:   # noqa: BLE001 (reported by the parent as a failed worker)
+                    import traceback
+                    traceback.print_exc()
+                finally:
+                    os._exit(code)
+            children.append(pid)
+        out = _draw_figures(results, scenario, fig_dir, 0, workers)
+    finally:
+        failed = [pid for pid in children if os.waitpid(pid, 0)[1] != 0]
+    if failed:
+        raise RuntimeError(f"drawing the report's figures failed in {len(failed)} worker process(es)")
+    return out
+
+
+def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, shares: int):
+    """``_figures`` in one process: every figure is built, and those with index = ``share`` (mod
+    ``shares``) are laid out and saved."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig_dir.mkdir(parents=True, exist_ok=True)
     out = []
     first = next(iter(results.values()))
     t = first.t
     sliding = {n: r for n, r in results.items() if n in SLIDING_MODE and "s" in r}
 
     def save(fig, name, caption):
-        fig.tight_layout()
-        fig.savefig(fig_dir / name, dpi=90)
+        if len(out) % shares == share:
+            fig.tight_layout()
+            fig.savefig(fig_dir / name, dpi=90)
         plt.close(fig)
         out.append((name, caption))
 

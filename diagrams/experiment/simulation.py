@@ -139,6 +139,71 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     return result
 
 
+def simulate_many(scenario, controllers, progress=None, done=None, workers: int | None = None) -> dict:
+    """``simulate(scenario, c)`` for every controller of ``controllers``, on up to ``workers`` processes
+    (default: up to 2 cores).  The runs are independent and deterministic: a forked worker runs every
+    ``workers``-th controller and sends its results back whole, so they are the same as from one process.
+
+    Args:
+        progress: as ``simulate``'s, for the runs of this process; done: None or ``done(controller,
+            result)``, called as each result is in hand.
+    Returns:
+        {controller: RunResult} in the order of ``controllers``.
+    """
+    import os
+    import pickle
+    controllers = list(controllers)
+    workers = min(workers or min(2, os.cpu_count() or 1), len(controllers))
+    if workers < 2 or not hasattr(os, "fork"):
+        workers = 1
+    children = []               # (pid, read end of its pipe, its controllers)
+    results, finished = {}, False
+    try:
+        for k in range(1, workers):
+            mine = controllers[k::workers]
+            r, w = os.pipe()
+            pid = os.fork()
+            if pid == 0:        # the worker: its runs, pickled into the pipe, then leave at once
+                code = 1
+                try:
+                    os.close(r)
+                    with os.fdopen(w, "wb") as f:
+                        for c in mine:
+                            pickle.dump((c, simulate(scenario, c)), f, protocol=pickle.HIGHEST_PROTOCOL)
+                    code = 0
+                except BaseException:       # noqa: BLE001 (the parent reports the worker as failed)
+                    import traceback
+                    traceback.print_exc()
+                finally:
+                    os._exit(code)
+            os.close(w)
+            children.append((pid, r, mine))
+        for c in controllers[0::workers]:
+            results[c] = simulate(scenario, c, progress=progress)
+            if done is not None:
+                done(c, results[c])
+        for pid, r, mine in children:
+            with os.fdopen(r, "rb") as f:
+                for _ in mine:
+                    try:
+                        c, res = pickle.load(f)
+                    except EOFError:
+                        raise RuntimeError(f"the worker process running {', '.join(mine)} failed") from None
+                    results[c] = res
+                    if done is not None:
+                        done(c, res)
+        finished = True
+    finally:
+        for pid, *_ in children:
+            try:
+                if not finished:            # an error or Ctrl-C here: the worker's runs are not wanted
+                    os.kill(pid, 15)
+                os.waitpid(pid, 0)
+            except (ChildProcessError, ProcessLookupError):
+                pass
+    return {c: results[c] for c in controllers}
+
+
 def tool_positions(plant, states) -> np.ndarray:
     """The tool point in the world [m] at each row of a plant's logged state (a flexible boom bends it
     away from the forward kinematics of the actuated joints)."""
