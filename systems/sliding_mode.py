@@ -146,6 +146,13 @@ class SlidingModeController(LeafSystem):
     period of delay (a measurement delay is a separate block: plant.sensors.delay_steps).  An
     initialization event makes the outputs valid at t = 0.
 
+    The update (one Python callback per period) runs ``systems.compiled.update`` (``compiled=True``,
+    the default: the same equations as ``task_space_law``, compiled; tests/test_compiled.py holds them
+    equal) or ``task_space_law`` itself (``compiled=False``).  ``friction`` = (f_v, f_s, v_s) adds the
+    believed friction f_v qdot + f_s tanh(qdot / v_s) to the command in the same update (the recipe
+    does so when this output is the whole command); ``host_force_sensor`` folds the wrist force sensor
+    and its filter into it too, and ``pack_inputs`` has it read all its inputs from one port.
+
     ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring).
     ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis
     (default systems.force.PAPER_TASK_S: force control along z, theta_x and theta_a, the task image

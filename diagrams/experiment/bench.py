@@ -3,7 +3,10 @@
 Each controller's run of the `paper` scenario is paired with a run of the anchor right after it
 (Drake's InverseDynamicsController, plan source, saturation, disturbance and loggers, all C++; no
 Python system in the loop), so that the ratio of each pair is measured under the same machine load.
-The wall time of a whole ``heavyarm compare paper`` (every controller, figures, report) is timed too.
+The anchor is the fixed yardstick of issue 15 (``anchor_scenario``: the same diagram as when the
+issue measured it).  The wall time of a whole ``heavyarm compare paper`` (every controller, figures,
+report) is timed too, and where a step's CPU time goes (``step_profile``, beside the anchor's), and
+what the first run after installing costs (``first_run``: numba compiles the position loop once).
 """
 from __future__ import annotations
 
@@ -113,6 +116,9 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             "ratio_median": statistics.median(d["ratio"]), "ratio_min": min(d["ratio"]), "ratio_max": max(d["ratio"]),
             "anchor_rtf_median": statistics.median(d["anchor_rtf"]), "samples": d}
     result["profile_ipsmc"] = profile("ipsmc", scenario)
+    result["profile_anchor"] = profile("computed_torque", anchor, measure_force=False)
+    result["step"] = step_profile(scenario, repeat=max(1, min(repeat, 3)))
+    result["first_run"] = first_run()
     if compare_wall:
         import subprocess
         import sys
@@ -124,13 +130,86 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     return result
 
 
-def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12) -> list[dict]:
+def step_profile(scenario, repeat: int = 3) -> dict:
+    """Where a 1 ms step goes, CPU time per step [us] (medians over ``repeat`` interleaved runs of the
+    whole scenario): the anchor's whole step, ipsmc's whole step, and within it the one Python
+    callback (the position loop's update: reading its inputs and the weld's reaction, and the
+    compiled law ``systems.compiled.update``), the compiled law alone, and the rest (the SAP step,
+    the C++ blocks, the loggers and the framework)."""
+    from heavyarm.systems import compiled as cc
+    from heavyarm.systems.sliding_mode import SlidingModeController
+    n = scenario.duration / scenario.time_step
+    anchor = anchor_scenario(scenario)
+    rows = {"anchor": [], "ipsmc": [], "callback": [], "law": []}
+    update, kernel = SlidingModeController._update_compiled, cc.update
+    spent = {"callback": 0.0, "law": 0.0}
+
+    def timed_update(self, context, discrete_state, initial):
+        start = time.process_time()
+        update(self, context, discrete_state, initial)
+        spent["callback"] += time.process_time() - start
+
+    def timed_kernel(*args):
+        start = time.process_time()
+        kernel(*args)
+        spent["law"] += time.process_time() - start
+
+    for _ in range(repeat):
+        rows["anchor"].append(1e6 * _cpu_run(anchor, "computed_torque", False) / n)
+        spent.update(callback=0.0, law=0.0)
+        SlidingModeController._update_compiled, cc.update = timed_update, timed_kernel
+        try:
+            rows["ipsmc"].append(1e6 * _cpu_run(scenario, "ipsmc", True) / n)
+        finally:
+            SlidingModeController._update_compiled, cc.update = update, kernel
+        rows["callback"].append(1e6 * spent["callback"] / n)
+        rows["law"].append(1e6 * spent["law"] / n)
+    out = {k: statistics.median(v) for k, v in rows.items()}
+    out["rest"] = out["ipsmc"] - out["callback"]
+    out["note"] = ("the timers add about 1 us to each timed call; the anchor has no Python system in its loop")
+    return out
+
+
+def _cpu_run(scenario, controller, measure_force) -> float:
+    """CPU seconds of AdvanceTo over the scenario (build excluded)."""
+    built = build(scenario, controller, measure_force=measure_force)
+    sim = Simulator(built.diagram)
+    ctx = sim.get_mutable_context()
+    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx), scenario.trajectory.q_init,
+                      built.delays, ctx)
+    sim.Initialize()
+    start = time.process_time()
+    sim.AdvanceTo(scenario.duration)
+    return time.process_time() - start
+
+
+def first_run() -> dict:
+    """CPU seconds of a fresh process simulating 10 ms of ipsmc, with an empty compiled-code cache
+    (the first run after installing: numba compiles ``systems.compiled``) and then with that cache."""
+    import subprocess
+    import sys
+    code = ("import time; t = time.process_time(); from heavyarm.diagrams import load_scenario, simulate; "
+            "simulate(load_scenario('paper', overrides={'duration': 0.01}), 'ipsmc'); "
+            "print(time.process_time() - t)")
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        for key in ("empty_cache_s", "cached_s"):
+            p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+            try:
+                out[key] = float(p.stdout.strip().splitlines()[-1])
+            except (ValueError, IndexError):
+                out[key] = float("nan")
+    return out
+
+
+def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12, measure_force: bool = True) -> list[dict]:
     """cProfile of ``seconds`` of one run (the fast diagram): the top entries by own time."""
     import cProfile
     import dataclasses
     import pstats
     s = dataclasses.replace(scenario, duration=seconds)
-    built = build(s, controller)
+    built = build(s, controller, measure_force=measure_force)
     sim = Simulator(built.diagram)
     sim.Initialize()
     prof = cProfile.Profile()
@@ -147,8 +226,10 @@ def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12) -> l
     return sorted(rows, key=lambda r: -r["own_us_per_step"])[:top]
 
 
-TARGETS = (("ipsmc ratio to the anchor (median of pairs)", "ratio_median", 0.5),
-           ("ipsmc real-time factor (median)", "rtf_median", 10.0))
+TARGETS = (("ipsmc", 0.9), ("power", 0.8), ("sign", 0.8), ("impedance", 0.8))
+"""Issue 15's targets: the median ratio to the anchor of each controller at least this; and the whole
+``heavyarm compare paper`` under COMPARE_TARGET seconds of wall time."""
+COMPARE_TARGET = 20.0
 
 
 def check_benchmark_folder(folder: Path) -> list[Path]:
@@ -183,28 +264,43 @@ def benchmark_md(r: dict) -> str:
                      f"{d['ratio_median']:.3f} ({d['ratio_min']:.3f}-{d['ratio_max']:.3f}) | {d['anchor_rtf_median']:.2f} |")
     lines.append("")
     if "compare_wall_s" in r:
-        lines += [f"Whole `heavyarm compare {r['scenario']}` (every controller, figures, report): "
-                  f"{r['compare_wall_s']:.1f} s wall (target < 60 s).", ""]
-    if "ipsmc" in r["controllers"]:
-        d = r["controllers"]["ipsmc"]
+        lines += [f"Whole `heavyarm compare {r['scenario']}` (every controller, figures, report, playback, in a "
+                  f"fresh process): {r['compare_wall_s']:.1f} s wall (target < {COMPARE_TARGET:g} s).", ""]
+    rows = [(f"{c} ratio to the anchor (median of pairs) >= {bound:g}", r["controllers"][c]["ratio_median"], bound)
+            for c, bound in TARGETS if c in r["controllers"]]
+    if rows or "compare_wall_s" in r:
         lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
-        for text, key, bound in TARGETS:
-            lines.append(f"| {text} >= {bound:g} | {d[key]:.3f} | {'yes' if d[key] >= bound else 'no'} |")
+        for text, value, bound in rows:
+            lines.append(f"| {text} | {value:.3f} | {'yes' if value >= bound else 'no'} |")
         if "compare_wall_s" in r:
-            lines.append(f"| compare wall time < 60 s | {r['compare_wall_s']:.1f} s | "
-                         f"{'yes' if r['compare_wall_s'] < 60 else 'no'} |")
+            lines.append(f"| compare wall time < {COMPARE_TARGET:g} s | {r['compare_wall_s']:.1f} s | "
+                         f"{'yes' if r['compare_wall_s'] < COMPARE_TARGET else 'no'} |")
         lines.append("")
-    if r.get("profile_ipsmc"):
-        lines += ["## Where ipsmc's step goes (cProfile, 3 s of the fast diagram)", "",
+    if r.get("step"):
+        st = r["step"]
+        lines += ["## Where a step goes (CPU time per 1 ms step, medians)", "",
+                  "| | anchor | ipsmc |", "|---|---|---|",
+                  f"| whole step | {st['anchor']:.1f} us | {st['ipsmc']:.1f} us |",
+                  f"| the one Python callback (position loop: its inputs, the weld's reaction, the law) | - | "
+                  f"{st['callback']:.1f} us |",
+                  f"| of which the compiled law of eqs. 14-26, friction compensation and sensor filter | - | "
+                  f"{st['law']:.1f} us |",
+                  f"| the rest: SAP step, C++ blocks, loggers, framework | {st['anchor']:.1f} us | {st['rest']:.1f} us |",
+                  "", f"({st['note']}.)", ""]
+    if r.get("first_run"):
+        f = r["first_run"]
+        lines += [f"First run after installing (a fresh process simulating 10 ms of ipsmc, CPU): "
+                  f"{f['empty_cache_s']:.1f} s with an empty compiled-code cache (numba compiles "
+                  f"`systems/compiled.py` once and caches it beside the source), {f['cached_s']:.1f} s with it.", ""]
+    for key, title in (("profile_ipsmc", "ipsmc"), ("profile_anchor", "the anchor")):
+        if not r.get(key):
+            continue
+        lines += [f"### cProfile of {title} (3 s of the paper scenario)", "",
                   "`AdvanceTo`'s own time is Drake's C++ (the SAP step, the C++ systems, logging) plus the "
-                  "pybind11 calls into Python; the rest is the Python update of eqs. 14-24 and the force "
-                  "sensor. What bounds the ratio: that update (inverse dynamics on the model, fused "
-                  "kinematics, two structured solves, the reaching law) costs about as much as the "
-                  "anchor's whole step, so the hybrid diagram cannot reach the anchor's speed in Python, "
-                  "and 10x real time needs the update moved to C++.", "",
+                  "pybind11 calls into Python (cProfile's own overhead inflates the Python entries).", "",
                   "| function | calls per step | own time per step [us] | cumulative per step [us] |",
                   "|---|---|---|---|"]
-        for p in r["profile_ipsmc"]:
+        for p in r[key]:
             lines.append(f"| `{p['function']}` | {p['calls_per_step']:.2f} | {p['own_us_per_step']:.1f} | "
                          f"{p['cumulative_us_per_step']:.1f} |")
         lines.append("")
