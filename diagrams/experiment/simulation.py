@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
-from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_of
+from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_of, sample_plan_once
 from heavyarm.diagrams.recipe.parts import model_plant, set_initial_state
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.stability import lyapunov_check
@@ -156,6 +156,8 @@ def simulate_many(scenario, controllers, progress=None, done=None, workers: int 
     workers = min(workers or min(2, os.cpu_count() or 1), len(controllers))
     if workers < 2 or not hasattr(os, "fork"):
         workers = 1
+    else:
+        sample_plan_once(scenario)      # once, for every process
     children = []               # (pid, read end of its pipe, its controllers)
     results, finished = {}, False
     try:

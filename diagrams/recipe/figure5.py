@@ -73,6 +73,18 @@ def plan_of(s):
     return lambda t: trajectory.quintic(t, q0, q1, T)
 
 
+def plan_key(s):
+    """What the sampled plan of scenario ``s`` depends on besides its duration, period and payload
+    (``parts.sampled_plan``: every controller of a comparison replays the same samples)."""
+    tr = s.trajectory
+    return tr.kind, tuple(tr.q_init), tuple(tr.q_end), tr.plan_duration
+
+
+def sample_plan_once(s):
+    """The plan of ``s`` sampled into the process's cache (before forking workers that build it)."""
+    parts.sampled_plan(plan_of(s), s.duration, s.time_step, s.controller_model.payload_mass, plan_key(s))
+
+
 def joint_noise(sensors) -> np.ndarray:
     """The standard deviations of the joint sensors' noise on [q (6), qdot (6)] (m or rad, and rates)."""
     pos = np.where(JOINT_IS_PRISMATIC, sensors.position_noise_m, sensors.position_noise_rad)
@@ -147,9 +159,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     q0 = np.asarray(s.trajectory.q_init, float)
     state = parts.add_measurement(builder, arm.state, joint_noise(sensors), sensors.delay_steps, dt, s.duration,
                                   [s.seed, 1], "joint_sensors", np.concatenate([q0, np.zeros(6)]), delays)
-    tr = s.trajectory
-    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass,
-                          key=(tr.kind, tuple(tr.q_init), tuple(tr.q_end), tr.plan_duration))
+    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass, key=plan_key(s))
     signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     if sensors.enabled:
         signals["state_measured"] = state

@@ -144,6 +144,21 @@ def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float 
 _PLANS: dict = {}        # sampled plans by the key their caller gives (add_plan), the last few kept
 
 
+def sampled_plan(plan, duration: float, dt: float, payload_mass: float, key=None):
+    """``sample_plan``, read-only, and kept for the next call with the same ``key`` (hashable, None:
+    not kept), duration, period and payload (``add_plan``)."""
+    full = None if key is None else (key, float(duration), float(dt), float(payload_mass))
+    if full is not None and full in _PLANS:
+        return _PLANS[full]
+    times, rows = sample_plan(plan, duration, dt, payload_mass)
+    rows.setflags(write=False)
+    if full is not None:
+        while len(_PLANS) >= 4:
+            _PLANS.pop(next(iter(_PLANS)))
+        _PLANS[full] = times, rows
+    return times, rows
+
+
 def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key=None):
     """The trajectory source and the force reference of figure 5.
 
@@ -156,16 +171,7 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key
     Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
     and ``rows`` (the samples, 39 x n).
     """
-    full = None if key is None else (key, float(duration), float(dt), float(payload_mass))
-    if full is not None and full in _PLANS:
-        times, rows = _PLANS[full]
-    else:
-        times, rows = sample_plan(plan, duration, dt, payload_mass)
-        rows.setflags(write=False)
-        if full is not None:
-            while len(_PLANS) >= 4:
-                _PLANS.pop(next(iter(_PLANS)))
-            _PLANS[full] = times, rows
+    times, rows = sampled_plan(plan, duration, dt, payload_mass, key)
     src = _named(builder, TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, rows)), "plan")
     split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), "plan_signals")
     builder.Connect(src.get_output_port(), split.get_input_port())
