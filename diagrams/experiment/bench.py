@@ -28,16 +28,9 @@ from heavyarm.diagrams.experiment.scenario import load_scenario
 
 
 def realtime_factor(scenario, controller, measure_force=True) -> float:
-    """Simulated seconds per wall second of AdvanceTo over the scenario's duration (build excluded)."""
-    built = build(scenario, controller, measure_force=measure_force)
-    sim = Simulator(built.diagram)
-    ctx = sim.get_mutable_context()
-    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx), scenario.trajectory.q_init,
-                      built.delays, ctx)
-    sim.Initialize()
-    start = time.perf_counter()
-    sim.AdvanceTo(scenario.duration)
-    return scenario.duration / (time.perf_counter() - start)
+    """Simulated seconds per CPU second of AdvanceTo over the scenario's duration (build excluded;
+    CPU time, so that another process on the machine moves it less than it moves wall time)."""
+    return scenario.duration / _cpu_run(scenario, controller, measure_force)
 
 
 def _commit() -> str:
@@ -122,11 +115,15 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     if compare_wall:
         import subprocess
         import sys
+        import resource
         with tempfile.TemporaryDirectory() as tmp:     # the user's command, as a user runs it
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             start = time.perf_counter()
             subprocess.run([sys.executable, "-m", "heavyarm.diagrams.cli", "compare", scenario_name, "--out",
                             str(Path(tmp) / "report")], capture_output=True)    # exit 3 (a divergence) is timed too
             result["compare_wall_s"] = time.perf_counter() - start
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            result["compare_cpu_s"] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     return result
 
 
@@ -257,6 +254,7 @@ def benchmark_md(r: dict) -> str:
              f"numpy {m['numpy']}.", "",
              f"Anchor: {r['anchor']}. Each controller's run is followed by an anchor run, and the ratio is "
              "taken pair by pair.", "",
+             "Real-time factors are simulated seconds per CPU second of the simulation (build excluded).", "",
              "| controller | real-time factor, median (min-max) | ratio to the anchor, median (min-max) | anchor RTF, median |",
              "|---|---|---|---|"]
     for c, d in r["controllers"].items():
@@ -265,7 +263,9 @@ def benchmark_md(r: dict) -> str:
     lines.append("")
     if "compare_wall_s" in r:
         lines += [f"Whole `heavyarm compare {r['scenario']}` (every controller, figures, report, playback, in a "
-                  f"fresh process): {r['compare_wall_s']:.1f} s wall (target < {COMPARE_TARGET:g} s).", ""]
+                  f"fresh process): {r['compare_wall_s']:.1f} s wall (target < {COMPARE_TARGET:g} s)"
+                  + (f", {r['compare_cpu_s']:.1f} s CPU over its processes" if "compare_cpu_s" in r else "")
+                  + ".", ""]
     rows = [(f"{c} ratio to the anchor (median of pairs) >= {bound:g}", r["controllers"][c]["ratio_median"], bound)
             for c, bound in TARGETS if c in r["controllers"]]
     if rows or "compare_wall_s" in r:
