@@ -198,3 +198,20 @@ def test_runs_on_two_processes_equal_the_runs_one_by_one():
         for k in one.signals:
             assert np.array_equal(many[c].signals[k], one.signals[k]), (c, k)
         assert many[c].metrics.tracking["y"].rms == one.metrics.tracking["y"].rms
+
+
+def test_the_benchmark_rewrites_its_own_files_and_keeps_foreign_ones(tmp_path):
+    """benchmark.json carries the generator mark as a JSON string: a second benchmark into the same
+    folder replaces both files; a foreign benchmark.json is refused and left alone."""
+    from heavyarm.diagrams.experiment.bench import check_benchmark_folder, write_benchmark
+    from heavyarm.diagrams.experiment.output import OutputError
+    r = {"date": "d", "scenario": "paper", "duration_s": 1.0, "repeat": 1, "anchor": "a", "controllers": {},
+         "machine": {"cpu": "c", "cores": 2, "platform": "p", "python": "3", "drake": "1", "numpy": "2"}}
+    write_benchmark(r, tmp_path)
+    check_benchmark_folder(tmp_path)                    # its own files: accepted
+    write_benchmark({**r, "date": "e"}, tmp_path)
+    assert '"date": "e"' in (tmp_path / "benchmark.json").read_text()
+    (tmp_path / "benchmark.json").write_text('{"mine": 1}')
+    with pytest.raises(OutputError, match="not written by heavyarm"):
+        check_benchmark_folder(tmp_path)
+    assert (tmp_path / "benchmark.json").read_text() == '{"mine": 1}'

@@ -56,11 +56,15 @@ def is_report(folder: Path) -> bool:
 
 
 def _is_own_file(path: Path) -> bool:
+    """True when the file's head carries the generator mark, as written in a page or as a JSON string
+    (``bench.write_benchmark``'s benchmark.json holds it as ``"generator": "<meta name=\\"...``)."""
+    import json
     try:
         with open(path, "rb") as f:
-            return HTML_MARKER.encode() in f.read(4096)
+            head = f.read(4096)
     except OSError:
         return False
+    return HTML_MARKER.encode() in head or json.dumps(HTML_MARKER)[1:-1].encode() in head
 
 
 def _check_parent(path: Path, make_parent: bool) -> None:
