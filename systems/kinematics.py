@@ -295,29 +295,12 @@ def task_jacobian(q, frame: str = "tool") -> np.ndarray:
 def task_hessian_bilinear(q, v, w, frame: str = "tool") -> np.ndarray:
     """Jdot_y(q, v) w = sum_jk d2y/dq_j dq_k v_j w_k (symmetric in v and w).
 
-    Only the position rows are nonlinear in q; the angle and split rows are linear.  Scalar
-    arithmetic (the sum of ``_position_bilinear_flange`` and a6 ``_n_bilinear``) for the hot path.
-    """
-    _, q2, q3, q4, q5, q6 = np.asarray(q, dtype=float).tolist()
-    _, v2, v3, v4, v5, v6 = np.asarray(v, dtype=float).tolist()
-    _, w2, w3, w4, w5, w6 = np.asarray(w, dtype=float).tolist()
-    q36, q45 = q3 + q6, q4 + q5
-    v45, v36, w45, w36 = v4 + v5, v3 + v6, w4 + w5, w3 + w6
-    s2, c2, s3, c3 = math.sin(q2), math.cos(q2), math.sin(q3), math.cos(q3)
-    R = A4 * c3 + q45 * s3
-    Q = -A4 * s3 + q45 * c3
-    b22, b33 = v2 * w2, v3 * w3
-    b23, b245, b345 = v2 * w3 + v3 * w2, v2 * w45 + v45 * w2, v3 * w45 + v45 * w3
-    x = Q * b33 + s3 * b345
-    y = -c2 * R * (b22 + b33) - s2 * Q * b23 - s2 * s3 * b245 + c2 * c3 * b345
-    z = -s2 * R * (b22 + b33) + c2 * Q * b23 + c2 * s3 * b245 + s2 * c3 * b345
-    if frame == "tool":
-        s, c = math.sin(q36), math.cos(q36)
-        pp_tt, pt = v2 * w2 + v36 * w36, v2 * w36 + v36 * w2
-        x += A6 * (-s * v36 * w36)
-        y += A6 * (-c2 * c * pp_tt + s2 * s * pt)
-        z += A6 * (-s2 * c * pp_tt - c2 * s * pt)
-    return np.array([x, y, z, 0.0, 0.0, 0.0])
+    Only the position rows are nonlinear in q; the angle and split rows are linear: the sum of
+    ``_position_bilinear_flange`` and a6 ``_n_bilinear``, in scalar arithmetic, compiled
+    (``systems.compiled.task_hessian_bilinear``, which the position loop's update calls too)."""
+    _check_frame(frame)
+    from heavyarm.systems import compiled
+    return compiled.task_hessian_bilinear(_vec(q), _vec(v), _vec(w), frame == "tool")
 
 
 def tool_rotate(q, f) -> np.ndarray:
@@ -363,50 +346,22 @@ def joint_velocity_from_twist(q, twist, frame: str = "flange") -> np.ndarray:
 # --- The controllers' per-step kinematics, fused (one set of sines, scalar arithmetic) -------------
 
 def task_kinematics(q, frame: str = "tool"):
-    """(y, J_y) in one pass: equal to ``task_coordinates`` and ``task_jacobian``, for the hot path."""
-    q1, q2, q3, q4, q5, q6 = q.tolist() if isinstance(q, np.ndarray) else (float(x) for x in q)
-    q45, q36 = q4 + q5, q3 + q6
-    s2, c2, s3, c3 = math.sin(q2), math.cos(q2), math.sin(q3), math.cos(q3)
-    s36, c36 = math.sin(q36), math.cos(q36)
-    R = A4 * c3 + q45 * s3
-    Q = -A4 * s3 + q45 * c3
-    px, py, pz = A0 + D2 + A4 * s3 - q45 * c3, c2 * R, q1 + s2 * R
-    J = np.zeros((6, 6))
-    J[0, 2], J[0, 3], J[0, 4] = R, -c3, -c3
-    J[1, 1], J[1, 2], J[1, 3], J[1, 4] = -s2 * R, c2 * Q, c2 * s3, c2 * s3
-    J[2, 0], J[2, 1], J[2, 2], J[2, 3], J[2, 4] = 1.0, c2 * R, s2 * Q, s2 * s3, s2 * s3
-    if frame == "tool":
-        # p_T = p_6 + a6 n, n = [s36, c2 c36, s2 c36]: add a6 dn/dq (columns q2, q3 and q6)
-        n = (s36, c2 * c36, s2 * c36)
-        px, py, pz = px + A6 * n[0], py + A6 * n[1], pz + A6 * n[2]
-        dn2 = (0.0, -s2 * c36, c2 * c36)
-        dn36 = (c36, -c2 * s36, -s2 * s36)
-        for r in range(3):
-            J[r, 1] += A6 * dn2[r]
-            J[r, 2] += A6 * dn36[r]
-            J[r, 5] = A6 * dn36[r]
-    elif frame != "flange":
-        _check_frame(frame)
-    J[3, 1] = 1.0
-    J[4, 2] = J[4, 5] = 1.0
-    J[5, 3], J[5, 4] = 1.0, -1.0
-    y = np.array([px, py, pz, q2, q36, (q4 - Q_HOME[3]) - (q5 - Q_HOME[4])])
-    return y, J
+    """(y, J_y) in one pass (one set of sines, scalar arithmetic): equal to ``task_coordinates`` and
+    ``task_jacobian``, compiled (``systems.compiled.task_kinematics``, which the position loop's
+    update calls too)."""
+    _check_frame(frame)
+    from heavyarm.systems import compiled
+    return compiled.task_kinematics(_vec(q), frame == "tool")
 
 
 def solve_task_jacobian(J, r) -> np.ndarray:
     """u with J_y u = r, by the structure of ``task_jacobian``: rows 4-6 give u2 = r4,
     u3 + u6 = r5, u4 - u5 = r6, and the position rows leave a 2x2 system in (u4 + u5, u3).
-    Equal to np.linalg.solve to rounding (tested), at a fraction of its cost on the hot path."""
-    r0, r1, r2, r3, r4, r5 = r.tolist() if isinstance(r, np.ndarray) else (float(x) for x in r)
-    # position rows: c0 u0 + c1 r3 + c2 u2 + c3 u45 + c5 (r4 - u2) = r_p, with c0 = e_z
-    b0 = r0 - J[0, 1] * r3 - J[0, 5] * r4
-    b1 = r1 - J[1, 1] * r3 - J[1, 5] * r4
-    b2 = r2 - J[2, 1] * r3 - J[2, 5] * r4
-    a01, a02 = J[0, 3], J[0, 2] - J[0, 5]
-    a11, a12 = J[1, 3], J[1, 2] - J[1, 5]
-    det = a01 * a12 - a02 * a11
-    u45 = (b0 * a12 - a02 * b1) / det
-    u2 = (a01 * b1 - b0 * a11) / det
-    u0 = b2 - J[2, 3] * u45 - (J[2, 2] - J[2, 5]) * u2
-    return np.array([u0, r3, u2, 0.5 * (u45 + r5), 0.5 * (u45 - r5), r4 - u2])
+    Equal to np.linalg.solve to rounding (tested), at a fraction of its cost; compiled
+    (``systems.compiled.solve_task_jacobian``, which the position loop's update calls too)."""
+    from heavyarm.systems import compiled
+    return compiled.solve_task_jacobian(np.ascontiguousarray(J, dtype=float), _vec(r))
+
+
+def _vec(x) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=float)

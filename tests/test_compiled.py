@@ -16,6 +16,7 @@ from heavyarm.diagrams.experiment.scenario import load_scenario
 from heavyarm.diagrams.recipe.parts import model_plant
 from heavyarm.systems import compiled as cc
 from heavyarm.systems import kinematics as kin
+from heavyarm.systems.kinematics import A6
 from heavyarm.systems.disturbances import joint_friction
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.force import PAPER_TASK_S
@@ -52,8 +53,12 @@ def test_compiled_kinematics_equal_the_plain_functions(seed, frame):
     assert np.allclose(y, kin.task_coordinates(q, frame), rtol=0, atol=1e-12)
     assert np.allclose(J, kin.task_jacobian(q, frame), rtol=0, atol=1e-12)
     assert np.allclose(cc.solve_task_jacobian(J, r), np.linalg.solve(J, r), rtol=1e-9, atol=1e-12)
-    assert np.allclose(cc.task_hessian_bilinear(q, v, w, frame == "tool"), kin.task_hessian_bilinear(q, v, w, frame),
+    # the position rows: the flange's bilinear form plus a6 that of its x-axis n (the tool sits at p_6 + a6 n)
+    ref = kin._position_bilinear_flange(q, v, w) + (A6 * kin._n_bilinear(q, v, w) if frame == "tool" else 0.0)
+    assert np.allclose(cc.task_hessian_bilinear(q, v, w, frame == "tool"), np.r_[ref, 0.0, 0.0, 0.0],
                        rtol=1e-12, atol=1e-12)
+    # kinematics' hot-path functions are the compiled ones (one implementation, called by both paths)
+    assert np.array_equal(kin.task_kinematics(q, frame)[1], J)
 
 
 @settings(max_examples=40, deadline=None)
