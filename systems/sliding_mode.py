@@ -52,7 +52,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from heavyarm.systems import compiled as cc
 from heavyarm.systems import kinematics as kin
+from heavyarm.systems.disturbances import joint_friction
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.force import PAPER_TASK_S
 from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
@@ -60,6 +62,7 @@ from heavyarm.systems.reaching_laws import ReachingLawParams, make_reaching_law
 SCALES = ("force", "inertia")
 UNITS = ("si", "mm")
 TASK_MIXING = ("task", "task_additive")
+_ZERO3 = np.zeros(3)
 _TRANSLATIONAL = np.array([True, True, True, False, False, True])   # p_x, p_y, p_z, sigma [m]
 
 
@@ -143,6 +146,13 @@ class SlidingModeController(LeafSystem):
     period of delay (a measurement delay is a separate block: plant.sensors.delay_steps).  An
     initialization event makes the outputs valid at t = 0.
 
+    The update (one Python callback per period) runs ``systems.compiled.update`` (``compiled=True``,
+    the default: the same equations as ``task_space_law``, compiled; tests/test_compiled.py holds them
+    equal) or ``task_space_law`` itself (``compiled=False``).  ``friction`` = (f_v, f_s, v_s) adds the
+    believed friction f_v qdot + f_s tanh(qdot / v_s) to the command in the same update (the recipe
+    does so when this output is the whole command); ``host_force_sensor`` folds the wrist force sensor
+    and its filter into it too, and ``pack_inputs`` has it read all its inputs from one port.
+
     ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring).
     ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis
     (default systems.force.PAPER_TASK_S: force control along z, theta_x and theta_a, the task image
@@ -155,7 +165,7 @@ class SlidingModeController(LeafSystem):
                  Lambda=1e-4, period: float = 1e-3, scale: str = "force", frame: str = "tool",
                  output_F_p: bool = True, force_input: bool = False, *, units: str = "si",
                  mixing: str | None = None, task_selection=PAPER_TASK_S, linear_gain: float = 10.0,
-                 selection_input: bool = False):
+                 selection_input: bool = False, compiled: bool = True, friction=None):
         super().__init__()
         if scale not in SCALES:
             raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
@@ -189,14 +199,92 @@ class SlidingModeController(LeafSystem):
         index = self.DeclareDiscreteState(6 * len(names))
         # The same held values as one port computed by Drake itself (no Python call when read).
         self.DeclareStateOutputPort("held", index)
+        self._period, self._sensor, self._packed = period, None, None
+        self._friction = None if friction is None else tuple(float(x) for x in friction)
+        self._compiled = None
+        if compiled:
+            p = params or ReachingLawParams()
+            inner = (p.mu ** (p.alpha1 - 1.0) if p.nfal_variant == "printed"
+                     else p.mu ** (p.alpha2 - 1.0) * np.tanh(p.mu / p.phi))
+            U, V = unit_scales(units, scale)
+            self._compiled = dict(
+                chain=cc.ChainModel(model.plant, kin.JOINT_NAMES), law=law,
+                params=[p.eps, p.alpha2, p.mu, p.phi, inner, p.k1, p.beta1, p.k2, p.beta2, float(p.literal_k2),
+                        p.power_alpha, linear_gain], U=U, V=V)
+            self._constants()
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         for i, name in enumerate(names):
             self.DeclareVectorOutputPort(
                 name, 6, lambda c, o, i=i: o.SetFromVector(c.get_discrete_state_vector().value()[6 * i:6 * i + 6]),
                 prerequisites_of_calc={self.xd_ticket()})
 
-    def _update(self, context, discrete_state):
+    def _constants(self, S=None):
+        """The compiled law's constants (``cc.law_constants``) for the selection ``S`` (None: this
+        controller's own, stored as ``_P``; a selection read from the input port is returned only)."""
+        c, sensor = self._compiled, self._sensor
+        own = S is None
+        if own:
+            self._P_by_S = {}       # (re)built with the constants: a hosted sensor changes them all
+            S = self._S if self._mixing else np.ones(6)
+        force = 2 if self._mixing else (1 if self._F_f is not None else 0)
+        tau_f_at = 18 if self._with_F_p else 12
+        P = cc.law_constants(c["chain"], self._Lambda, c["law"], c["params"], c["U"], c["V"], self._scale,
+                             self._frame, S, self._mixing == "task", self._friction or (0.0, 0.0, 1.0),
+                             sensor["alpha"] if sensor else 0.0, sensor["at_rest"] if sensor else np.zeros(3),
+                             force, tau_f_at if force == 1 else -1)
+        if own:
+            self._P = P
+        return P
+
+    @property
+    def compiled(self) -> bool:
+        """True when the update runs the compiled law (``systems.compiled.update``)."""
+        return self._compiled is not None
+
+    def pack_inputs(self):
+        """The sizes of the one input port ``inputs`` that the compiled update then reads instead of the
+        named ones: [state (12), x_d, xdot_d, xddot_d (6 each), F_f (3, if declared), F_d (3, if declared)],
+        in that order (``parts.add_position_loop`` feeds it with a C++ Multiplexer: one Eval per step)."""
+        sizes = [12, 6, 6, 6] + ([3] if self._F_f is not None else []) + ([3] if self._F_d is not None else [])
+        self._packed = self.DeclareVectorInputPort("inputs", sum(sizes))
+        return sizes
+
+    def host_force_sensor(self, plant, tau_filter: float, noise: bool = False):
+        """Folds the wrist force sensor and its first-order filter (``parts.add_force_sensor``) into this
+        update (the compiled path only): input ports reaction_forces (the plant's) and, with ``noise``,
+        force_noise (3, N); the filtered reading is a second discrete state, starting at the load at
+        rest, with the state output port F_e (3, N, world frame).  The reading is
+        ``sensors.weld_force_in_world``, filtered as the separate blocks filter it:
+        z_{n+1} = (1 - alpha) z_n + alpha (F_n + noise_n), alpha = 1 - exp(-period / tau_filter)."""
+        from pydrake.common.value import AbstractValue
+        from pydrake.multibody.math import SpatialForce
+        from heavyarm.systems.sensors import weld_joint
+        if self._compiled is None or not tau_filter > 0:
+            raise ValueError("only the compiled update with a filtered sensor hosts the force sensor")
+        joint, at_rest = weld_joint(plant)
+        self._sensor = dict(joint=joint, at_rest=at_rest, alpha=1.0 - np.exp(-self._period / tau_filter))
+        self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
+        self._noise = self.DeclareVectorInputPort("force_noise", 3) if noise else None
+        index = self.DeclareDiscreteState(at_rest)
+        self.DeclareStateOutputPort("F_e", index)
+        self._constants()
+
+    @property
+    def friction(self):
+        """(f_v, f_s, v_s) of the friction compensation this update adds, or None."""
+        return self._friction
+
+    def at_rest(self) -> np.ndarray:
+        """The hosted force sensor's reading of the payload hanging still [N]."""
+        return self._sensor["at_rest"].copy()
+
+    def _initialize(self, context, discrete_state):
+        self._update(context, discrete_state, initial=True)
+
+    def _update(self, context, discrete_state, initial=False):
+        if self._compiled is not None:
+            return self._update_compiled(context, discrete_state, initial)
         x = self._state.Eval(context)
         q, v = x[:6], x[6:]
         dF, S = None, self._S
@@ -207,6 +295,11 @@ class SlidingModeController(LeafSystem):
         tau, s, J = task_space_law(self._model, q, v, self._x_d.Eval(context), self._xdot_d.Eval(context),
                                    self._xddot_d.Eval(context), self._Lambda, self._rho, self._scale, self._frame,
                                    S, dF, self._mixing or "task")
+        if self._friction is not None:
+            tau += joint_friction(v, *self._friction)
+        self._hold(context, discrete_state, tau, s, J)
+
+    def _hold(self, context, discrete_state, tau, s, J):
         h = self._held
         h[:6], h[6:12] = tau, s
         k = 12
@@ -215,4 +308,28 @@ class SlidingModeController(LeafSystem):
             k += 6
         if self._F_f is not None and not self._mixing:
             h[k:k + 6] = J[:3].T @ self._F_f.Eval(context)
-        discrete_state.set_value(h)
+        discrete_state.get_mutable_vector(0).SetFromVector(h)
+
+    def _update_compiled(self, context, discrete_state, initial):
+        held = discrete_state.get_mutable_value(0)
+        P = self._P
+        if self._S_in is not None:      # the supervisor's selection: one set of constants per selection read
+            key = tuple(self._S_in.Eval(context))
+            P = self._P_by_S.get(key)
+            if P is None:
+                P = self._P_by_S[key] = self._constants(np.array(key))
+        if self._packed is not None:
+            u = self._packed.Eval(context)
+        else:
+            u = np.concatenate([p.Eval(context) for p in (self._state, self._x_d, self._xdot_d, self._xddot_d,
+                                                          self._F_f, self._F_d) if p is not None])
+        sensor = self._sensor
+        if sensor is None:
+            cc.update(P, u, _ZERO3, _ZERO3, held, _ZERO3, False)
+        else:       # discrete_state starts as a copy of the current state: z_n, stepped in place
+            cc.update(P, u, self._reaction.Eval(context)[sensor["joint"]].translational(),
+                      _ZERO3 if self._noise is None else self._noise.Eval(context), held,
+                      discrete_state.get_mutable_value(1), not initial)   # the filter is not stepped at t = 0
+        if self._with_F_p:
+            J = kin.task_kinematics(u[:6], self._frame)[1]
+            held[12:18] = np.linalg.solve(J.T, held[:6])

@@ -106,6 +106,19 @@ def plan_of(s):
     return lambda t: trajectory.quintic(t, q0, q1, T)
 
 
+def plan_key(s):
+    """What the sampled plan of scenario ``s`` depends on besides its duration, period and payload
+    (``parts.sampled_plan``: every controller of a comparison replays the same samples)."""
+    tr = s.trajectory
+    return (tr.kind, tuple(tr.q_init), tuple(tr.q_end), tr.plan_duration,
+            repr(s.place) if s.place.enabled else None)        # the place plan reads s.place too
+
+
+def sample_plan_once(s):
+    """The plan of ``s`` sampled into the process's cache (before forking workers that build it)."""
+    parts.sampled_plan(plan_of(s), s.duration, s.time_step, s.controller_model.payload_mass, plan_key(s))
+
+
 def joint_noise(sensors) -> np.ndarray:
     """The standard deviations of the joint sensors' noise on [q (6), qdot (6)] (m or rad, and rates)."""
     pos = np.where(JOINT_IS_PRISMATIC, sensors.position_noise_m, sensors.position_noise_rad)
@@ -121,7 +134,7 @@ def holding_force(body, q) -> np.ndarray:
     return -plant.CalcGravityGeneralizedForces(ctx)
 
 
-def position_law(s, controller: str):
+def position_law(s, controller: str, compiled: bool = True, friction: bool = False):
     """The position loop of ``controller`` on the controllers' model of the arm (eqs. 14-24, and for
     the hybrid laws under a task-space mixing also eq. 26, in the same update).
 
@@ -129,6 +142,9 @@ def position_law(s, controller: str):
     baseline is the same task-space loop with a linear law at ``baselines.omega_n`` (critically
     damped, W = D_y).  Every model is ``controller_model`` (arm and payload), except under the joint
     "additive" mixing, whose reading takes the payload out of the position loop (docs/errata.md P4).
+    ``compiled``: the update in compiled code (``systems.compiled``) rather than the plain functions;
+    ``friction``: the friction compensation of ``controller_model`` added in the same update (for a
+    law whose output is the whole command) instead of by ``parts.add_friction_compensation``.
     """
     dt, mixing = s.time_step, s.force.mixing
     hybrid = controller in HYBRID
@@ -136,18 +152,20 @@ def position_law(s, controller: str):
     if hybrid and mixing == "additive":
         belief = dataclasses.replace(belief, payload_weight=0.0)
     model = ArmModel(parts.model_plant(belief))
+    c = s.controller_model
+    fric = dict(compiled=compiled, friction=(c.f_v, c.f_s, c.v_s) if friction and (c.f_v or c.f_s) else None)
     if hybrid:
         sm = s.sliding_mode
         return SlidingModeController(model, controller, sm.laws, sm.Lambda, dt, sm.reaching_scale, output_F_p=False,
                                      force_input=True, units=sm.units,
                                      mixing=mixing if mixing in TASK_MIXING else None,
                                      task_selection=s.force.task_selection,
-                                     selection_input=s.place.enabled and mixing in TASK_MIXING)
+                                     selection_input=s.place.enabled and mixing in TASK_MIXING, **fric)
     w = s.baselines.omega_n
-    return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w)
+    return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w, **fric)
 
 
-def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True) -> Station:
+def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True, fused: bool = True) -> Station:
     """Figure 5 for ``controller`` on scenario ``s``.
 
     Args:
@@ -157,6 +175,10 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         meshcat: a Meshcat instance to visualise in, or None.
         measure_force: False leaves the force sensor out of the computed-torque diagram, which does
             not use it (the all-C++ benchmark anchor); F_e is then not logged.
+        fused: True (the default) computes the position loop in compiled code, with the force
+            sensor's reading and filter and the friction compensation in the same update where it
+            can (one Python callback per step); False builds every block separately on the plain
+            numpy functions (the oracle the fused diagram is tested against, to 1e-9).
     Returns:
         A ``Station``: the diagram, its plant and the loggers of every signal in ``SIGNALS``.
     """
@@ -173,12 +195,16 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     q0 = np.asarray(s.trajectory.q_init, float)
     state = parts.add_measurement(builder, arm.state, joint_noise(sensors), sensors.delay_steps, dt, s.duration,
                                   [s.seed, 1], "joint_sensors", np.concatenate([q0, np.zeros(6)]), delays)
-    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass)
+    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass, key=plan_key(s))
     signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     if sensors.enabled:
         signals["state_measured"] = state
     if s.plant.boom.model != "rigid":
         signals["plant_state"] = plant.get_state_output_port()
+    law = None
+    if controller != "computed_torque":   # eqs. 14-24, with what a fused update takes in (fused=True)
+        F_f_joint = controller in HYBRID and s.force.mixing not in TASK_MIXING
+        law = position_law(s, controller, compiled=fused, friction=fused and not F_f_joint)
     F_ref = F_e = supervisor = None     # eq. 25's reference and measured force, as the force loop sees them
     if place is not None:               # the wrist F/T sensor compensated with the believed load; the supervisor
         wrist = bed.add_wrist_sensor(builder, plant, arm.state, belief.payload_mass, s.force.sensor_filter, dt,
@@ -190,7 +216,8 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     elif measure_force or controller != "computed_torque":
         F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, arm.state, s.force.sensor_filter, dt,
                                                       sensors.force_noise, sensors.delay_steps, s.duration,
-                                                      [s.seed, 2], delays)
+                                                      [s.seed, 2], delays,
+                                                      host=law if fused and state is arm.state else None)
         F_ref = plan.F_d
 
     if controller == "computed_torque":
@@ -208,7 +235,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
         # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
         carried = None if not task_mixing else plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
-        position = parts.add_position_loop(builder, position_law(s, controller), x_d, state, F_f, carried,
+        position = parts.add_position_loop(builder, law, x_d, state, F_f, carried,
                                            S=supervisor.S if (supervisor is not None and task_mixing) else None)
         if task_mixing:                 # eq. 26 in task space, inside the position loop's update
             tau_cmd = position.tau
@@ -217,7 +244,8 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         else:
             tau_cmd = position.tau_p
         signals.update(x_d=x_d.x_d, s=position.s)
-    tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
+    if law is None or law.friction is None:     # else the law's update has added it
+        tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)
     tau = parts.add_actuators(builder, s.plant.actuators, limits, dt, tau, holding_force(s.plant, s.trajectory.q_init))
     builder.Connect(tau, plant.get_actuation_input_port())

@@ -142,16 +142,37 @@ def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float 
     return times, rows
 
 
-def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
+_PLANS: dict = {}        # sampled plans by the key their caller gives (add_plan), the last few kept
+
+
+def sampled_plan(plan, duration: float, dt: float, payload_mass: float, key=None):
+    """``sample_plan``, read-only, and kept for the next call with the same ``key`` (hashable, None:
+    not kept), duration, period and payload (``add_plan``)."""
+    full = None if key is None else (key, float(duration), float(dt), float(payload_mass))
+    if full is not None and full in _PLANS:
+        return _PLANS[full]
+    times, rows = sample_plan(plan, duration, dt, payload_mass)
+    rows.setflags(write=False)
+    if full is not None:
+        while len(_PLANS) >= 4:
+            _PLANS.pop(next(iter(_PLANS)))
+        _PLANS[full] = times, rows
+    return times, rows
+
+
+def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key=None):
     """The trajectory source and the force reference of figure 5.
 
     The plan is sampled once at the controller's instants and replayed by a C++ TrajectorySource
     (first-order hold through the samples, so exact at every update).  ``payload_mass`` [kg] is what
     the controllers believe the payload weighs (F_d = F_I of eqs. 12 and 25).
+    ``key``: a hashable description of ``plan`` (None: none); the samples of a plan with the same key,
+    duration, period and payload are sampled once per process (every controller of a comparison
+    replays the same plan) and shared read-only.
     Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
     and ``rows`` (the samples, 39 x n).
     """
-    times, rows = sample_plan(plan, duration, dt, payload_mass)
+    times, rows = sampled_plan(plan, duration, dt, payload_mass, key)
     src = _named(builder, TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, rows)), "plan")
     split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), "plan_signals")
     builder.Connect(src.get_output_port(), split.get_input_port())
@@ -160,12 +181,26 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float):
 
 
 def add_force_sensor(builder, plant, state, tau_filter: float, dt: float, noise: float = 0.0, delay_steps: int = 0,
-                     duration: float = 0.0, seed=0, initial_states: list | None = None):
+                     duration: float = 0.0, seed=0, initial_states: list | None = None, host=None):
     """F_e (3, N, world frame) as a wrist force sensor gives it: the payload weld's reaction
     (``systems.sensors.ForceSensor``, rotated into the world with the joint state ``state``), its
     white noise (``noise`` [N]), the sensor's first-order filter (time constant ``tau_filter`` [s], a C++
     discrete LinearSystem, so the noise is filtered as on the machine) and a delay of ``delay_steps``.
-    The filter and the delay start at the load at rest (appended to ``initial_states``)."""
+    The filter and the delay start at the load at rest (appended to ``initial_states``).
+
+    ``host``: the position loop (a compiled SlidingModeController reading the same ``state``), which
+    then computes the reading and its filter in its own update (``host_force_sensor``: the same
+    equations, one Python callback per step instead of two); only for a filtered sensor, None otherwise.
+    """
+    if host is not None and tau_filter > 0:
+        host.host_force_sensor(plant, tau_filter, noise=noise > 0)
+        _named(builder, host, "position_loop")
+        builder.Connect(plant.get_reaction_forces_output_port(), host.GetInputPort("reaction_forces"))
+        if noise > 0:
+            builder.Connect(_noise_source(builder, [noise] * 3, dt, duration, seed, "force_measurement"),
+                            host.GetInputPort("force_noise"))
+        return add_measurement(builder, host.GetOutputPort("F_e"), [0.0] * 3, delay_steps, dt, duration, seed,
+                               "force_measurement", host.at_rest(), initial_states)
     sensor = _named(builder, ForceSensor(plant, period=dt), "force_sensor")
     builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
     builder.Connect(state, sensor.GetInputPort("state"))
@@ -236,16 +271,24 @@ def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None, S=Non
     ``S``: the task selection's port (6), for a controller that reads it (the place supervisor's).
     Returns ports s (6) and either tau (6, task mixing) or tau_p (6) and, with F_f, tau_f (6).
     """
-    smc = _named(builder, controller, "position_loop")
+    smc = controller
+    if not builder.HasSubsystemNamed("position_loop"):     # not yet added as the force sensor's host
+        _named(builder, controller, "position_loop")
     if S is not None:
         builder.Connect(S, smc.GetInputPort("task_selection"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(getattr(x_d, name), smc.GetInputPort(name))
-    builder.Connect(state, smc.GetInputPort("state"))
-    if F_f is not None:
-        builder.Connect(F_f, smc.GetInputPort("F_f"))
-    if F_d is not None:
-        builder.Connect(F_d, smc.GetInputPort("F_d"))
+    ports = [("state", state)] + [(name, getattr(x_d, name)) for name in ("x_d", "xdot_d", "xddot_d")]
+    ports += [(name, p) for name, p in (("F_f", F_f), ("F_d", F_d)) if p is not None]
+    if smc.compiled:        # one C++ Multiplexer into one port: the update reads its inputs with one Eval
+        sizes = smc.pack_inputs()
+        if len(sizes) != len(ports):
+            raise ValueError("the position loop's force inputs do not match its ports")
+        mux = _named(builder, Multiplexer(sizes), "position_loop_inputs")
+        for i, (_, port) in enumerate(ports):
+            builder.Connect(port, mux.get_input_port(i))
+        builder.Connect(mux.get_output_port(), smc.GetInputPort("inputs"))
+    else:
+        for name, port in ports:
+            builder.Connect(port, smc.GetInputPort(name))
     held = _named(builder, Demultiplexer(6 * len(smc.held_names), 6), "position_loop_outputs")
     builder.Connect(smc.GetOutputPort("held"), held.get_input_port())
     return SimpleNamespace(**{name: held.get_output_port(i) for i, name in enumerate(smc.held_names)})
@@ -345,14 +388,9 @@ def add_measurement(builder, signal, std, delay_steps: int, dt: float, duration:
     ``delays`` for ``set_initial_state``).  Returns the measured port (``signal`` itself when exact)."""
     std = np.asarray(std, float)
     if std.any():
-        n = int(np.ceil(duration / dt)) + 2
-        rng = np.random.default_rng(seed)
-        noise = rng.normal(size=(len(std), n)) * std[:, None]
-        src = _named(builder, TrajectorySource(PiecewisePolynomial.ZeroOrderHold(np.arange(n) * dt, noise)),
-                     f"{name}_noise")
         add = _named(builder, Adder(2, len(std)), f"{name}_noisy")
         builder.Connect(signal, add.get_input_port(0))
-        builder.Connect(src.get_output_port(), add.get_input_port(1))
+        builder.Connect(_noise_source(builder, std, dt, duration, seed, name), add.get_input_port(1))
         signal = add.get_output_port()
     if delay_steps > 0:
         delay = _named(builder, DiscreteTimeDelay(dt, delay_steps, len(std)), f"{name}_delay")
@@ -361,6 +399,16 @@ def add_measurement(builder, signal, std, delay_steps: int, dt: float, duration:
         if delays is not None:
             delays.append((delay, np.tile(np.asarray(initial, float), delay_steps + 1)))   # Drake keeps steps + 1
     return signal
+
+
+def _noise_source(builder, std, dt: float, duration: float, seed, name: str):
+    """Seeded white noise of standard deviations ``std``, held for each period (a C++ TrajectorySource)."""
+    std = np.asarray(std, float)
+    n = int(np.ceil(duration / dt)) + 2
+    noise = np.random.default_rng(seed).normal(size=(len(std), n)) * std[:, None]
+    src = _named(builder, TrajectorySource(PiecewisePolynomial.ZeroOrderHold(np.arange(n) * dt, noise)),
+                 f"{name}_noise")
+    return src.get_output_port()
 
 
 def add_visualizer(builder, scene_graph, meshcat, rate: float = 30.0):
