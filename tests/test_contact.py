@@ -302,7 +302,7 @@ def test_the_paper_scenarios_have_no_bed():
     """Without a place task the recipe is figure 5 as before: no bed, no contact blocks, no contact
     signals, and F_e the raw weld reaction."""
     from heavyarm.diagrams.recipe.figure5 import build
-    station = build(load_scenario("paper"), "ipsmc")
+    station = build(load_scenario("paper"), "ipsmc", fused=False)    # separate blocks (the fused loop hosts the sensor)
     names = {sys.get_name() for sys in station.diagram.GetSystems()}
     assert not names & {"place_supervisor", "wrist_sensor", "contact_monitor", "model_carried_force"}
     assert "force_sensor" in names and "contact" not in station.loggers
