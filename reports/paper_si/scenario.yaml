@@ -81,3 +81,25 @@ force:
   sensor_filter: 0.0
 baselines:
   omega_n: 10.0
+place:
+  enabled: false
+  bed:
+    center_x: 2.265
+    center_y: 17.3
+    height: -0.7
+    size_x: 2.4
+    size_y: 6.0
+    stiffness: 5000000.0
+    relaxation_time: 0.004
+    friction: 0.6
+    foot_radius: 0.05
+  force: 2000.0
+  ramp_time: 1.0
+  threshold: 200.0
+  debounce: 5
+  descend_duration: 2.0
+  creep_height: 0.01
+  creep_speed: 0.005
+  depth: 0.01
+  lift_time: 14.0
+  lift_duration: 2.0
