@@ -1,5 +1,5 @@
-# sweep run 4143900c590969f2 (computed_torque): finished
-# heavyarm run <this file> --controller computed_torque
+# sweep run abebd803bb0df082 (impedance): finished
+# heavyarm run <this file> --controller impedance
 base: paper
 disturbance:
   scale: 1.2037101479420498

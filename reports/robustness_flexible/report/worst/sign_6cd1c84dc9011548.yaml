@@ -1,5 +1,5 @@
-# sweep run 89497257e6f7d591 (power): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 4.464 s
-# heavyarm run <this file> --controller power
+# sweep run 6cd1c84dc9011548 (sign): q1_lift rests on its lower stop, where the plan does not go, for 0.2 s at t = 5.120 s
+# heavyarm run <this file> --controller sign
 base: paper_flexible
 disturbance:
   scale: 0.36469322222496503

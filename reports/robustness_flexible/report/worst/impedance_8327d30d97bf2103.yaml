@@ -1,4 +1,4 @@
-# sweep run 0cb757825edb579c (impedance): actuators saturated more than half of the time at t = 6.000 s
+# sweep run 8327d30d97bf2103 (impedance): actuators saturated more than half of the time at t = 6.000 s
 # heavyarm run <this file> --controller impedance
 base: paper_flexible
 disturbance:

@@ -1,5 +1,5 @@
-# sweep run fdf991767003afe7 (computed_torque): finished
-# heavyarm run <this file> --controller computed_torque
+# sweep run 693647eb32fae2f1 (impedance): finished
+# heavyarm run <this file> --controller impedance
 base: paper
 disturbance:
   scale: 2.5053974884370938

@@ -1,5 +1,5 @@
-# sweep run c18139a6ab6d6dd0 (power): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 1.766 s
-# heavyarm run <this file> --controller power
+# sweep run 57a9e843aa39b35e (sign): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 1.790 s
+# heavyarm run <this file> --controller sign
 base: paper
 disturbance:
   scale: 2.172983012005182

@@ -1,5 +1,5 @@
-# sweep run 40adbfb84dbc1b0e (ipsmc): actuators saturated more than half of the time at t = 2.500 s
-# heavyarm run <this file> --controller ipsmc
+# sweep run 96258643b59b79a3 (sign): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 6.690 s
+# heavyarm run <this file> --controller sign
 base: paper_flexible
 disturbance:
   scale: 2.8930262826843176

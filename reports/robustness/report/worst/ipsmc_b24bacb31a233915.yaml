@@ -1,4 +1,4 @@
-# sweep run 0a4b497b7a925c53 (ipsmc): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 2.729 s
+# sweep run b24bacb31a233915 (ipsmc): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 2.730 s
 # heavyarm run <this file> --controller ipsmc
 base: paper
 disturbance:

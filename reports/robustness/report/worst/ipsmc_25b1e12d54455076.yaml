@@ -1,4 +1,4 @@
-# sweep run 5ec3ca4c3fc5ce80 (ipsmc): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 3.504 s
+# sweep run 25b1e12d54455076 (ipsmc): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 3.630 s
 # heavyarm run <this file> --controller ipsmc
 base: paper
 disturbance:

@@ -1,4 +1,4 @@
-# sweep run 1d0a3abbdbde272f (sign): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 7.082 s
+# sweep run 236654a0c45d1505 (sign): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 7.090 s
 # heavyarm run <this file> --controller sign
 base: paper_flexible
 disturbance:

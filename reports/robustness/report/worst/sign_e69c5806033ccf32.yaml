@@ -1,5 +1,5 @@
-# sweep run 2e4636d6b1dcb76a (impedance): finished
-# heavyarm run <this file> --controller impedance
+# sweep run e69c5806033ccf32 (sign): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.150 s
+# heavyarm run <this file> --controller sign
 base: paper
 disturbance:
   scale: 1.2037101479420498

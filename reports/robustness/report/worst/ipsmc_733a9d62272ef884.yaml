@@ -1,4 +1,4 @@
-# sweep run 0ea67de927e5f891 (ipsmc): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.571 s
+# sweep run 733a9d62272ef884 (ipsmc): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.580 s
 # heavyarm run <this file> --controller ipsmc
 base: paper
 disturbance:

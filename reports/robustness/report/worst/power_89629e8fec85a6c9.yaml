@@ -1,5 +1,5 @@
-# sweep run e6c12e3e35903dea (sign): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 1.781 s
-# heavyarm run <this file> --controller sign
+# sweep run 89629e8fec85a6c9 (power): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 1.770 s
+# heavyarm run <this file> --controller power
 base: paper
 disturbance:
   scale: 2.172983012005182

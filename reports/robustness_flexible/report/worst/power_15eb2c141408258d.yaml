@@ -1,4 +1,4 @@
-# sweep run 0499e58af862e35c (power): q1_lift rests on its lower stop, where the plan does not go, for 0.2 s at t = 8.157 s
+# sweep run 15eb2c141408258d (power): q1_lift rests on its lower stop, where the plan does not go, for 0.2 s at t = 8.160 s
 # heavyarm run <this file> --controller power
 base: paper_flexible
 disturbance:

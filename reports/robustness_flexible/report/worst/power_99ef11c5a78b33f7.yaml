@@ -1,4 +1,4 @@
-# sweep run 63090a296ccf46a1 (power): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 7.649 s
+# sweep run 99ef11c5a78b33f7 (power): q1_lift rests on its lower stop, where the plan does not go, for 0.2 s at t = 7.610 s
 # heavyarm run <this file> --controller power
 base: paper_flexible
 disturbance:

@@ -1,5 +1,5 @@
-# sweep run ed08ec0448f801e3 (sign): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.141 s
-# heavyarm run <this file> --controller sign
+# sweep run 2685dba38eb1c2f2 (computed_torque): finished
+# heavyarm run <this file> --controller computed_torque
 base: paper
 disturbance:
   scale: 1.2037101479420498

@@ -1,5 +1,5 @@
-# sweep run 1a0915f3d1d1f52f (sign): q1_lift rests on its lower stop, where the plan does not go, for 0.2 s at t = 5.115 s
-# heavyarm run <this file> --controller sign
+# sweep run c10ee20ef27f0c75 (power): q2_luff rests on its lower stop, where the plan does not go, for 0.2 s at t = 4.470 s
+# heavyarm run <this file> --controller power
 base: paper_flexible
 disturbance:
   scale: 0.36469322222496503

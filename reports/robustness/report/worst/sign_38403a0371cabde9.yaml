@@ -1,5 +1,5 @@
-# sweep run 2d5ba4c9e8d4ae8b (power): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.057 s
-# heavyarm run <this file> --controller power
+# sweep run 38403a0371cabde9 (sign): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.060 s
+# heavyarm run <this file> --controller sign
 base: paper
 disturbance:
   scale: 2.5053974884370938

@@ -1,4 +1,4 @@
-# sweep run 57008d09c15585b0 (computed_torque): finished
+# sweep run e4739b2ebb0845cb (computed_torque): finished
 # heavyarm run <this file> --controller computed_torque
 base: paper
 disturbance:

@@ -1,4 +1,4 @@
-# sweep run c8bc50ad394cb797 (impedance): finished
+# sweep run 51fac066dca6b7b7 (impedance): finished
 # heavyarm run <this file> --controller impedance
 base: paper
 disturbance:

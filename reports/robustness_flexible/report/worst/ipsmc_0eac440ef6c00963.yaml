@@ -1,5 +1,5 @@
-# sweep run 5fad0a2de10aa7ab (sign): q1_lift rests on its upper stop, where the plan does not go, for 0.2 s at t = 6.690 s
-# heavyarm run <this file> --controller sign
+# sweep run 0eac440ef6c00963 (ipsmc): actuators saturated more than half of the time at t = 2.500 s
+# heavyarm run <this file> --controller ipsmc
 base: paper_flexible
 disturbance:
   scale: 2.8930262826843176

@@ -1,5 +1,5 @@
-# sweep run 8289a19a58b36557 (impedance): finished
-# heavyarm run <this file> --controller impedance
+# sweep run cac430d66ecb506e (computed_torque): finished
+# heavyarm run <this file> --controller computed_torque
 base: paper
 disturbance:
   scale: 2.5053974884370938

@@ -1,4 +1,4 @@
-# sweep run 2d47bc6136498dfe (power): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.141 s
+# sweep run 1ee3984728faf510 (power): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.150 s
 # heavyarm run <this file> --controller power
 base: paper
 disturbance:

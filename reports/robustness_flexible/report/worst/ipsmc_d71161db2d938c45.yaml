@@ -1,4 +1,4 @@
-# sweep run 5de9241c1654fce9 (ipsmc): actuators saturated more than half of the time at t = 2.500 s
+# sweep run d71161db2d938c45 (ipsmc): actuators saturated more than half of the time at t = 2.500 s
 # heavyarm run <this file> --controller ipsmc
 base: paper_flexible
 disturbance:

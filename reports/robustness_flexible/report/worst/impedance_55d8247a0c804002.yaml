@@ -1,4 +1,4 @@
-# sweep run f9e0bd076ac8e120 (impedance): actuators saturated more than half of the time at t = 6.000 s
+# sweep run 55d8247a0c804002 (impedance): actuators saturated more than half of the time at t = 6.000 s
 # heavyarm run <this file> --controller impedance
 base: paper_flexible
 disturbance:

@@ -1,4 +1,4 @@
-# sweep run 31032f767c39957a (impedance): actuators saturated more than half of the time at t = 5.500 s
+# sweep run 16a8e0c8818c2a62 (impedance): actuators saturated more than half of the time at t = 5.500 s
 # heavyarm run <this file> --controller impedance
 base: paper_flexible
 disturbance:

@@ -1,5 +1,5 @@
-# sweep run 1ff3f3b153ccd457 (sign): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.056 s
-# heavyarm run <this file> --controller sign
+# sweep run deb526bfb8de35bc (power): q2_luff rests on its upper stop, where the plan does not go, for 0.2 s at t = 1.060 s
+# heavyarm run <this file> --controller power
 base: paper
 disturbance:
   scale: 2.5053974884370938
