@@ -149,14 +149,7 @@ def _mv(A, x):
 @njit(cache=True)
 def _mtv(A, x):
     """A^T x."""
-    n, m = A.shape
-    out = np.zeros(m)
-    for j in range(m):
-        acc = 0.0
-        for i in range(n):
-            acc += A[i, j] * x[i]
-        out[j] = acc
-    return out
+    return _mv(A.T, x)
 
 
 @njit(cache=True)

@@ -309,3 +309,14 @@ def test_the_paper_scenarios_have_no_bed():
     assert station.plant.num_collision_geometries() == 0
     place = build(load_scenario("place"), "ipsmc")
     assert place.plant.num_collision_geometries() == 5 and "contact" in place.loggers
+
+
+def test_a_place_plan_is_not_replayed_for_another_bed():
+    """The sampled plan is cached per process by ``plan_key``; two place scenarios that differ only
+    in the bed's height have different plans (the touch moves with the bed), so a key without the
+    place task would replay the first plan for the second: its lift would end 10 mm below the wrong
+    touch.  The second build's plan must go 50 mm lower in the lift (q1, the plan's first row)."""
+    from heavyarm.diagrams.recipe.figure5 import build
+    a = build(load_scenario("place"), "computed_torque", measure_force=False)
+    b = build(load_scenario("place", overrides={"place.bed.height": -0.75}), "computed_torque", measure_force=False)
+    assert a.plan_rows[0].min() - b.plan_rows[0].min() == pytest.approx(0.05, abs=1e-9)
