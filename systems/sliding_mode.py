@@ -212,7 +212,10 @@ class SlidingModeController(LeafSystem):
                 params=[p.eps, p.alpha2, p.mu, p.phi, inner, p.k1, p.beta1, p.k2, p.beta2, float(p.literal_k2),
                         p.power_alpha, linear_gain], U=U, V=V)
             self._constants()
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        # The periodic event calls step[0]: this generic update until an initialization has built the
+        # compiled path's specialised closure (``_compiled_step``), which reads no attribute of self
+        step = self._step = [self._update]
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, lambda context, state: step[0](context, state))
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         for i, name in enumerate(names):
             self.DeclareVectorOutputPort(
@@ -281,6 +284,8 @@ class SlidingModeController(LeafSystem):
 
     def _initialize(self, context, discrete_state):
         self._update(context, discrete_state, initial=True)
+        if self._compiled is not None:
+            self._step[0] = self._compiled_step()
 
     def _update(self, context, discrete_state, initial=False):
         if self._compiled is not None:
@@ -309,6 +314,22 @@ class SlidingModeController(LeafSystem):
         if self._F_f is not None and not self._mixing:
             h[k:k + 6] = J[:3].T @ self._F_f.Eval(context)
         discrete_state.get_mutable_vector(0).SetFromVector(h)
+
+    def _compiled_step(self):
+        """The compiled update of one period as a closure over this controller's ports and constants
+        (``_update_compiled`` without its attribute reads of a pybind11 object: about 4 us a step on
+        this machine), for the ports the diagram gave it: packed inputs, a hosted sensor, no F_p output
+        and no selection input (the fused paper diagram); ``_update_compiled`` itself otherwise."""
+        if self._packed is None or self._sensor is None or self._S_in is not None or self._with_F_p:
+            return lambda context, state: self._update_compiled(context, state, False)
+        P, update, inputs = self._P, cc.update, self._packed.Eval
+        reaction, joint = self._reaction.Eval, self._sensor["joint"]
+        noise = (lambda context: _ZERO3) if self._noise is None else self._noise.Eval
+
+        def step(context, state):
+            update(P, inputs(context), reaction(context)[joint].translational(), noise(context),
+                   state.get_mutable_value(0), state.get_mutable_value(1), True)
+        return step
 
     def _update_compiled(self, context, discrete_state, initial):
         held = discrete_state.get_mutable_value(0)

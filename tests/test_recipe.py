@@ -344,3 +344,31 @@ def test_a_filtered_delayed_force_sensor_starts_at_the_load_at_rest():
                                           "plant.payload_weight": 6000.0})
     r = simulate(s, "ipsmc")
     assert np.allclose(r["F_e"][:4], [0.0, 0.0, 6000.0], atol=1e-6)
+
+
+def test_one_shared_logger_reads_every_signal_as_a_logger_per_signal_does():
+    """``add_loggers`` logs every signal through one Multiplexer and one VectorLogSink; each signal's
+    rows (``SignalLog``, ``read_logs``) must be exactly what a VectorLogSink on that signal alone
+    logs (the benchmark's anchor keeps one per signal), at the same sample times: a slice off by one
+    row, or signals taken in another order than the Multiplexer's, would differ."""
+    s = dataclasses.replace(PAPER, duration=0.2)
+    runs = []
+    for separate in (False, True):
+        st = build(s, "ipsmc", separate_loggers=separate)
+        sim = Simulator(st.diagram)
+        ctx = sim.get_mutable_context()
+        parts.set_initial_state(st.plant, st.plant.GetMyMutableContextFromRoot(ctx), s.trajectory.q_init,
+                                st.delays, ctx)
+        sim.Initialize()
+        sim.AdvanceTo(s.duration)
+        runs.append(parts.read_logs(st.loggers, ctx))
+        if separate:
+            assert all(isinstance(lg, parts.SignalLog) is False for lg in st.loggers.values())
+        else:
+            assert len({id(lg.sink) for lg in st.loggers.values()}) == 1
+    (t1, one), (t2, each) = runs
+    assert np.array_equal(t1, t2) and len(t1) == 201
+    assert set(one) == set(each)
+    for name in one:
+        assert one[name].shape == (201, len(SIGNALS[name][0])), name
+        assert np.array_equal(one[name], each[name]), name

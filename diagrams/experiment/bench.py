@@ -1,8 +1,9 @@
 """``heavyarm bench``: real-time factors of every controller against the all-C++ anchor, in one run.
 
-Each controller's run of the `paper` scenario is paired with a run of the anchor right after it
-(Drake's InverseDynamicsController, plan source, saturation, disturbance and loggers, all C++; no
-Python system in the loop), so that the ratio of each pair is measured under the same machine load.
+Each controller's run of the `paper` scenario is paired with a run of the anchor (Drake's
+InverseDynamicsController, plan source, saturation, disturbance and loggers, all C++; no Python
+system in the loop), the two simulators taking turns a quarter of a simulated second at a time
+(``paired_realtime_factors``), so that the ratio of each pair is measured under the same machine load.
 The anchor is the fixed yardstick of issue 15 (``anchor_scenario``: the same diagram as when the
 issue measured it).  The wall time of a whole ``heavyarm compare paper`` (every controller, figures,
 report) is timed too, and where a step's CPU time goes (``step_profile``, beside the anchor's), and
@@ -27,10 +28,11 @@ from heavyarm.diagrams.recipe.parts import set_initial_state
 from heavyarm.diagrams.experiment.scenario import load_scenario
 
 
-def realtime_factor(scenario, controller, measure_force=True) -> float:
+def realtime_factor(scenario, controller, measure_force=True, anchor=False) -> float:
     """Simulated seconds per CPU second of AdvanceTo over the scenario's duration (build excluded;
-    CPU time, so that another process on the machine moves it less than it moves wall time)."""
-    return scenario.duration / _cpu_run(scenario, controller, measure_force)
+    CPU time, so that another process on the machine moves it less than it moves wall time).
+    ``anchor``: the diagram as the yardstick was measured (a logger per signal)."""
+    return scenario.duration / _cpu_run(scenario, controller, measure_force, anchor)
 
 
 def _commit() -> str:
@@ -87,11 +89,10 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     scenario = load_scenario(scenario_name)
     rows = {c: {"rtf": [], "anchor_rtf": [], "ratio": []} for c in controllers}
     anchor = anchor_scenario(scenario)
-    realtime_factor(anchor, "computed_torque", measure_force=False)     # warm-up: imports, caches
+    realtime_factor(anchor, "computed_torque", measure_force=False, anchor=True)     # warm-up: imports, caches
     for k in range(repeat):
         for c in controllers:
-            r = realtime_factor(scenario, c)
-            a = realtime_factor(anchor, "computed_torque", measure_force=False)
+            r, a = paired_realtime_factors(scenario, c, anchor)
             rows[c]["rtf"].append(r)
             rows[c]["anchor_rtf"].append(a)
             rows[c]["ratio"].append(r / a)
@@ -102,15 +103,15 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
               "scenario": scenario_name, "duration_s": scenario.duration, "repeat": repeat, "machine": machine(),
               "anchor": "computed_torque without friction compensation, all C++ (InverseDynamicsController, "
                         "TrajectorySource, Saturation, "
-                        "SymbolicVectorSystem disturbance, VectorLogSink), no force sensor",
-              "controllers": {}}
+                        "SymbolicVectorSystem disturbance, a VectorLogSink per signal), no force sensor",
+              "pair_chunk_s": PAIR_CHUNK, "controllers": {}}
     for c, d in rows.items():
         result["controllers"][c] = {
             "rtf_median": statistics.median(d["rtf"]), "rtf_min": min(d["rtf"]), "rtf_max": max(d["rtf"]),
             "ratio_median": statistics.median(d["ratio"]), "ratio_min": min(d["ratio"]), "ratio_max": max(d["ratio"]),
             "anchor_rtf_median": statistics.median(d["anchor_rtf"]), "samples": d}
     result["profile_ipsmc"] = profile("ipsmc", scenario)
-    result["profile_anchor"] = profile("computed_torque", anchor, measure_force=False)
+    result["profile_anchor"] = profile("computed_torque", anchor, measure_force=False, anchor=True)
     result["step"] = step_profile(scenario, repeat=max(1, min(repeat, 3)))
     result["first_run"] = first_run()
     if compare_wall:
@@ -160,13 +161,17 @@ def step_profile(scenario, repeat: int = 3) -> dict:
     n = scenario.duration / scenario.time_step
     anchor = anchor_scenario(scenario)
     rows = {"anchor": [], "ipsmc": [], "callback": [], "law": []}
-    update, kernel = SlidingModeController._update_compiled, cc.update
+    make_step, kernel = SlidingModeController._compiled_step, cc.update
     spent = {"callback": 0.0, "law": 0.0}
 
-    def timed_update(self, context, discrete_state, initial):
-        start = time.process_time()
-        update(self, context, discrete_state, initial)
-        spent["callback"] += time.process_time() - start
+    def timed_step(self):
+        step = make_step(self)
+
+        def timed(context, state):
+            start = time.process_time()
+            step(context, state)
+            spent["callback"] += time.process_time() - start
+        return timed
 
     def timed_kernel(*args):
         start = time.process_time()
@@ -174,13 +179,14 @@ def step_profile(scenario, repeat: int = 3) -> dict:
         spent["law"] += time.process_time() - start
 
     for _ in range(repeat):
-        rows["anchor"].append(1e6 * _cpu_run(anchor, "computed_torque", False) / n)
         spent.update(callback=0.0, law=0.0)
-        SlidingModeController._update_compiled, cc.update = timed_update, timed_kernel
-        try:
-            rows["ipsmc"].append(1e6 * _cpu_run(scenario, "ipsmc", True) / n)
+        SlidingModeController._compiled_step, cc.update = timed_step, timed_kernel
+        try:        # the anchor has no Python system: the timers time only ipsmc's
+            r, a = paired_realtime_factors(scenario, "ipsmc", anchor)
         finally:
-            SlidingModeController._update_compiled, cc.update = update, kernel
+            SlidingModeController._compiled_step, cc.update = make_step, kernel
+        rows["ipsmc"].append(1e6 * scenario.duration / r / n)
+        rows["anchor"].append(1e6 * scenario.duration / a / n)
         rows["callback"].append(1e6 * spent["callback"] / n)
         rows["law"].append(1e6 * spent["law"] / n)
     out = {k: statistics.median(v) for k, v in rows.items()}
@@ -189,17 +195,48 @@ def step_profile(scenario, repeat: int = 3) -> dict:
     return out
 
 
-def _cpu_run(scenario, controller, measure_force) -> float:
-    """CPU seconds of AdvanceTo over the scenario (build excluded)."""
-    built = build(scenario, controller, measure_force=measure_force)
+def _simulator(scenario, controller, measure_force, anchor=False) -> Simulator:
+    """The initialized simulator of ``controller`` on ``scenario`` (the fast diagram; ``anchor``: with
+    the yardstick's logger per signal)."""
+    built = build(scenario, controller, measure_force=measure_force, separate_loggers=anchor)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx), scenario.trajectory.q_init,
                       built.delays, ctx)
     sim.Initialize()
+    return sim
+
+
+def _cpu_run(scenario, controller, measure_force, anchor=False) -> float:
+    """CPU seconds of AdvanceTo over the scenario (build excluded)."""
+    sim = _simulator(scenario, controller, measure_force, anchor)
     start = time.process_time()
     sim.AdvanceTo(scenario.duration)
     return time.process_time() - start
+
+
+PAIR_CHUNK = 0.25       # s simulated: the grain at which a pair's two runs take turns
+
+
+def paired_realtime_factors(scenario, controller, anchor, chunk: float = PAIR_CHUNK,
+                            measure_force: bool = True) -> tuple[float, float]:
+    """The real-time factors of ``controller`` on ``scenario`` and of the anchor (``anchor``: its
+    scenario), measured as one interleaved pair: both simulators are built and initialized, then
+    advanced by turns, ``chunk`` simulated seconds at a time (in the order A B B A A B ..., so that
+    neither always runs first), each turn's CPU time added to its own run.  A change of the machine's
+    speed (another process, a neighbour on the host, the CPU's clock) then falls on both runs of the
+    pair nearly equally, where runs one after the other each see a different 1-2 s of the machine."""
+    sims = [_simulator(scenario, controller, measure_force), _simulator(anchor, "computed_torque", False, anchor=True)]
+    spent = [0.0, 0.0]
+    t, k = 0.0, 0
+    while t < scenario.duration - 1e-12:
+        t = min(t + chunk, scenario.duration)
+        for i in ((0, 1) if k % 2 == 0 else (1, 0)):
+            start = time.process_time()
+            sims[i].AdvanceTo(t)
+            spent[i] += time.process_time() - start
+        k += 1
+    return scenario.duration / spent[0], scenario.duration / spent[1]
 
 
 def first_run() -> dict:
@@ -222,13 +259,15 @@ def first_run() -> dict:
     return out
 
 
-def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12, measure_force: bool = True) -> list[dict]:
-    """cProfile of ``seconds`` of one run (the fast diagram): the top entries by own time."""
+def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12, measure_force: bool = True,
+            anchor: bool = False) -> list[dict]:
+    """cProfile of ``seconds`` of one run (the fast diagram; ``anchor``: the yardstick's): the top
+    entries by own time."""
     import cProfile
     import dataclasses
     import pstats
     s = dataclasses.replace(scenario, duration=seconds)
-    built = build(s, controller, measure_force=measure_force)
+    built = build(s, controller, measure_force=measure_force, separate_loggers=anchor)
     sim = Simulator(built.diagram)
     sim.Initialize()
     prof = cProfile.Profile()
@@ -274,8 +313,9 @@ def benchmark_md(r: dict) -> str:
              f"{r['date']}, scenario `{r['scenario']}` ({r['duration_s']:g} s simulated), {r['repeat']} repeats; "
              f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, Drake {m['drake']}, commit {m.get('commit', '?')}, "
              f"numpy {m['numpy']}.", "",
-             f"Anchor: {r['anchor']}. Each controller's run is followed by an anchor run, and the ratio is "
-             "taken pair by pair.", "",
+             f"Anchor: {r['anchor']}. Each controller's run is paired with an anchor run: the two simulators "
+             f"take turns, {r.get('pair_chunk_s', PAIR_CHUNK):g} s simulated at a time, each turn's CPU time "
+             "counted to its own run, and the ratio is taken pair by pair.", "",
              "Real-time factors are simulated seconds per CPU second of the simulation (build excluded).", "",
              "| controller | real-time factor, median (min-max) | ratio to the anchor, median (min-max) | anchor RTF, median |",
              "|---|---|---|---|"]

@@ -11,7 +11,7 @@ from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
 from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_end, plan_of, sample_plan_once
-from heavyarm.diagrams.recipe.parts import model_plant, set_initial_state
+from heavyarm.diagrams.recipe.parts import model_plant, read_logs, set_initial_state
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.stability import lyapunov_check
 from heavyarm.systems.trajectory import check_plan, joint_limits
@@ -117,9 +117,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     t_end = ctx.get_time()
     if progress is not None:
         progress(controller, t_end, T)
-    logs = {name: lg.FindLog(ctx) for name, lg in station.loggers.items()}
-    signals = {name: log.data().T.copy() for name, log in logs.items()}
-    times = logs["state"].sample_times().copy()
+    times, signals = read_logs(station.loggers, ctx)
     columns, units = {n: SIGNALS[n][0] for n in signals}, {n: SIGNALS[n][1] for n in signals}
     if "plant_state" in signals:        # a flexible boom: its whole state, and the true tool point
         columns["plant_state"] = tuple(station.plant.GetStateNames(False))

@@ -165,7 +165,8 @@ def position_law(s, controller: str, compiled: bool = True, friction: bool = Fal
     return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w, **fric)
 
 
-def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True, fused: bool = True) -> Station:
+def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True, fused: bool = True,
+          separate_loggers: bool = False) -> Station:
     """Figure 5 for ``controller`` on scenario ``s``.
 
     Args:
@@ -179,6 +180,8 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
             sensor's reading and filter and the friction compensation in the same update where it
             can (one Python callback per step); False builds every block separately on the plain
             numpy functions (the oracle the fused diagram is tested against, to 1e-9).
+        separate_loggers: a VectorLogSink per signal instead of one for all (``parts.add_loggers``;
+            the benchmark's anchor, kept as the speed issue measured it).
     Returns:
         A ``Station``: the diagram, its plant and the loggers of every signal in ``SIGNALS``.
     """
@@ -254,7 +257,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
                           continuous_states=continuous)
     if meshcat is not None:
         parts.add_visualizer(builder, arm.scene_graph, meshcat)
-    loggers = parts.add_loggers(builder, {**signals, "tau_cmd": tau_cmd, "tau": tau}, dt)
+    loggers = parts.add_loggers(builder, {**signals, "tau_cmd": tau_cmd, "tau": tau}, dt, separate_loggers)
     diagram = builder.Build()
     diagram.set_name(f"heavyarm_{controller}")
     vmax = np.array([plant.GetJointByName(n).velocity_upper_limits()[0] for n in JOINT_NAMES])

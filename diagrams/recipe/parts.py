@@ -417,10 +417,59 @@ def add_visualizer(builder, scene_graph, meshcat, rate: float = 30.0):
     MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1 / rate))
 
 
-def add_loggers(builder, signals: dict, dt: float) -> dict:
-    """A C++ VectorLogSink every ``dt`` on each named port.  Returns {name: logger}."""
-    loggers = {}
-    for name, port in signals.items():
-        loggers[name] = LogVectorOutput(port, builder, dt)
-        loggers[name].set_name(f"log_{name}")
-    return loggers
+class SignalLog:
+    """One named signal of a shared C++ VectorLogSink: rows ``rows`` of its log.  Reads like the
+    sink itself (``FindLog(context)`` gives an object with ``data()`` and ``sample_times()``)."""
+
+    def __init__(self, sink, rows: slice):
+        self.sink, self.rows = sink, rows
+
+    def FindLog(self, context):  # noqa: N802 (Drake's name)
+        return _Rows(self.sink.FindLog(context), self.rows)
+
+
+class _Rows:
+    def __init__(self, log, rows):
+        self._log, self._rows = log, rows
+
+    def data(self):
+        return self._log.data()[self._rows]
+
+    def sample_times(self):
+        return self._log.sample_times()
+
+
+def add_loggers(builder, signals: dict, dt: float, separate: bool = False) -> dict:
+    """The named ports, logged every ``dt``: through one C++ Multiplexer into one VectorLogSink (one
+    publish event a step, where a sink per signal costs each step about 0.75 us per sink on this
+    machine), or with ``separate`` a VectorLogSink on each (the benchmark's fixed anchor, as it was
+    measured).  Returns {name: logger}, each read by ``FindLog(context).data()`` (``read_logs``)."""
+    if separate:
+        loggers = {}
+        for name, port in signals.items():
+            loggers[name] = LogVectorOutput(port, builder, dt)
+            loggers[name].set_name(f"log_{name}")
+        return loggers
+    sizes = [port.size() for port in signals.values()]
+    mux = _named(builder, Multiplexer(sizes), "logged_signals")
+    for i, port in enumerate(signals.values()):
+        builder.Connect(port, mux.get_input_port(i))
+    sink = LogVectorOutput(mux.get_output_port(), builder, dt)
+    sink.set_name("log")
+    ends = np.cumsum([0] + sizes)
+    return {name: SignalLog(sink, slice(int(ends[i]), int(ends[i + 1]))) for i, name in enumerate(signals)}
+
+
+def read_logs(loggers: dict, context) -> tuple[np.ndarray, dict]:
+    """(sample times, {name: samples x columns}) of ``add_loggers``' loggers in ``context``, each
+    sink's log copied once."""
+    logs, out, times = {}, {}, None
+    for name, lg in loggers.items():
+        sink, rows = (lg.sink, lg.rows) if isinstance(lg, SignalLog) else (lg, slice(None))
+        if id(sink) not in logs:
+            log = sink.FindLog(context)
+            logs[id(sink)] = log.data()
+            if times is None:
+                times = log.sample_times().copy()
+        out[name] = logs[id(sink)][rows].T.copy()
+    return times, out
