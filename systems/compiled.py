@@ -263,7 +263,8 @@ def _rnea(chain, n, q, v, a, gravity, tau):
     frame F_i in the parent body, the pose of the body frame in the joint's child frame M_i, the
     axis (in F, = in M), revolute (1) or prismatic (0), the mass, the centre of mass (body frame)
     and the inertia about it (body frame); then the pose of the chain's fixed root in the world
-    and the acceleration of gravity.  ``gravity``: False leaves gravity out.
+    and the acceleration of gravity.  ``gravity``: 0.0 leaves gravity out, 1.0 takes it in (a float,
+    not a bool: numba would compile a bool literal's True and False as two functions).
     Adds M(q) a + C(q, v) v (- tau_g with gravity) to ``tau``."""
     S = np.empty((n, 6))
     f = np.empty((n, 6))
@@ -273,7 +274,7 @@ def _rnea(chain, n, q, v, a, gravity, tau):
     vo = (0.0, 0.0, 0.0)
     dw = (0.0, 0.0, 0.0)
     ao = (0.0, 0.0, 0.0)
-    if gravity:
+    if gravity != 0.0:
         ao = _scale(_v3(chain, root + 12), -1.0)
     for i in range(n):
         b = i * CHAIN_STRIDE
@@ -328,8 +329,8 @@ def joint_forces(chain, q, v, w, a):
     for i in range(n):
         plus[i], minus[i] = 0.5 * (v[i] + w[i]), 0.5 * (v[i] - w[i])
     tau, tau_b = np.zeros(n), np.zeros(n)
-    _rnea(chain, n, q, plus, a, True, tau)
-    _rnea(chain, n, q, minus, zero, False, tau_b)
+    _rnea(chain, n, q, plus, a, 1.0, tau)
+    _rnea(chain, n, q, minus, zero, 0.0, tau_b)
     return tau - tau_b
 
 

@@ -372,3 +372,37 @@ def test_one_shared_logger_reads_every_signal_as_a_logger_per_signal_does():
     for name in one:
         assert one[name].shape == (201, len(SIGNALS[name][0])), name
         assert np.array_equal(one[name], each[name]), name
+
+
+def test_the_kept_plan_hold_replays_its_samples_and_is_kept_per_plan():
+    """``parts.plan_trajectory`` keeps the first-order hold with the samples: the hold passes through
+    every sample (a hold built on other rows, or shifted by a period, would not), the same plan gives
+    the same hold, and another duration or payload another one (a key that left them out would
+    replay the wrong plan)."""
+    from heavyarm.diagrams.recipe.figure5 import plan_key
+    s = dataclasses.replace(PAPER, duration=0.5)
+    args = (plan_of(s), s.duration, s.time_step, s.controller_model.payload_mass, plan_key(s))
+    traj, rows = parts.plan_trajectory(*args)
+    times = np.arange(rows.shape[1]) * s.time_step
+    for k in (0, 1, 137, rows.shape[1] - 1):
+        assert np.allclose(traj.value(times[k]).ravel(), rows[:, k], rtol=0, atol=1e-12)
+    assert parts.plan_trajectory(*args)[0] is traj
+    longer = parts.plan_trajectory(args[0], 0.6, *args[2:])
+    heavier = parts.plan_trajectory(*args[:3], 2.0 * args[3], args[4])
+    assert longer[0] is not traj and longer[1].shape[1] == rows.shape[1] + 100
+    assert heavier[0] is not traj and not np.array_equal(heavier[1][36:], rows[36:])     # F_d = m (xddot_r + g)
+    assert np.array_equal(heavier[1][:36], rows[:36])
+
+
+def test_the_kept_plan_check_is_the_machines_own():
+    """``simulation.plan_check`` is computed once per plan and machine: a heavier machine on the same
+    plan needs more effort on the luff (a cache keyed on the plan alone would return the lighter
+    machine's ratios), and the result handed out is a copy (a caller changing it changes no later run)."""
+    from heavyarm.diagrams.experiment.simulation import plan_check
+    light = plan_check(PAPER)
+    light["messages"].append("changed by a caller")
+    again = plan_check(PAPER)
+    assert "changed by a caller" not in again["messages"]
+    heavy = plan_check(load_scenario("paper", overrides={"plant.payload_weight": 8000.0}))
+    # the luff (joint 2) carries the load's moment: 4000 N more of it on the ~20 m boom is about 0.1 of its limit
+    assert heavy["effort_ratio"][1] > again["effort_ratio"][1] + 0.05

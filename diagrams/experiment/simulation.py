@@ -1,6 +1,7 @@
 """Simulation of one controller on one scenario: build the recipe, advance, return a RunResult."""
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import time
@@ -10,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
-from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_end, plan_of, sample_plan_once
+from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_end, plan_key, plan_of, sample_plan_once
 from heavyarm.diagrams.recipe.parts import model_plant, read_logs, set_initial_state
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.stability import lyapunov_check
@@ -243,12 +244,21 @@ def plan_check(scenario) -> dict:
     from pydrake.common.yaml import yaml_dump_typed
     from heavyarm.diagrams.recipe.plant import ArmBody
     p = scenario.plant
-    model = _model(yaml_dump_typed(ArmBody(p.payload_weight, p.link_mass_scale, list(p.link_mass_scales),
-                                           p.f_v, p.f_s, p.v_s)))
-    vel, eff = joint_limits(model.plant)
-    c = check_plan(plan_of(scenario), plan_end(scenario), model, vel, eff)
-    return {"feasible": c.feasible, "messages": list(c.messages),
-            "velocity_ratio": [float(x) for x in c.velocity_ratio], "effort_ratio": [float(x) for x in c.effort_ratio]}
+    body = yaml_dump_typed(ArmBody(p.payload_weight, p.link_mass_scale, list(p.link_mass_scales), p.f_v, p.f_s, p.v_s))
+    key = (plan_key(scenario), float(plan_end(scenario)), body)
+    if key not in _PLAN_CHECKS:     # once per process for every run of a sweep or comparison with this plan
+        model = _model(body)        # and machine
+        vel, eff = joint_limits(model.plant)
+        c = check_plan(plan_of(scenario), key[1], model, vel, eff)
+        while len(_PLAN_CHECKS) >= 8:
+            _PLAN_CHECKS.pop(next(iter(_PLAN_CHECKS)))
+        _PLAN_CHECKS[key] = {"feasible": c.feasible, "messages": list(c.messages),
+                             "velocity_ratio": [float(x) for x in c.velocity_ratio],
+                             "effort_ratio": [float(x) for x in c.effort_ratio]}
+    return copy.deepcopy(_PLAN_CHECKS[key])
+
+
+_PLAN_CHECKS: dict = {}     # plan_check's results by (figure5.plan_key, plan end, the machine's ArmBody YAML)
 
 
 def lyapunov_summary(scenario, result, after: float = 1.0) -> dict:

@@ -115,8 +115,9 @@ def plan_key(s):
 
 
 def sample_plan_once(s):
-    """The plan of ``s`` sampled into the process's cache (before forking workers that build it)."""
-    parts.sampled_plan(plan_of(s), s.duration, s.time_step, s.controller_model.payload_mass, plan_key(s))
+    """The plan of ``s`` sampled into the process's cache, with its first-order hold (before forking
+    workers that build it)."""
+    parts.plan_trajectory(plan_of(s), s.duration, s.time_step, s.controller_model.payload_mass, plan_key(s))
 
 
 def joint_noise(sensors) -> np.ndarray:

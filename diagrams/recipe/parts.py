@@ -148,16 +148,32 @@ _PLANS: dict = {}        # sampled plans by the key their caller gives (add_plan
 def sampled_plan(plan, duration: float, dt: float, payload_mass: float, key=None):
     """``sample_plan``, read-only, and kept for the next call with the same ``key`` (hashable, None:
     not kept), duration, period and payload (``add_plan``)."""
+    entry = _plan_entry(plan, duration, dt, payload_mass, key)
+    return entry.times, entry.rows
+
+
+def _plan_entry(plan, duration, dt, payload_mass, key):
+    """The cache entry of ``sampled_plan``: times, rows and the first-order hold through them
+    (``trajectory``, built on first use: about 0.25 s for a 10 s plan, each TrajectorySource clones it)."""
     full = None if key is None else (key, float(duration), float(dt), float(payload_mass))
     if full is not None and full in _PLANS:
         return _PLANS[full]
     times, rows = sample_plan(plan, duration, dt, payload_mass)
     rows.setflags(write=False)
+    entry = SimpleNamespace(times=times, rows=rows, trajectory=None)
     if full is not None:
         while len(_PLANS) >= 4:
             _PLANS.pop(next(iter(_PLANS)))
-        _PLANS[full] = times, rows
-    return times, rows
+        _PLANS[full] = entry
+    return entry
+
+
+def plan_trajectory(plan, duration: float, dt: float, payload_mass: float, key=None):
+    """(the first-order hold through ``sampled_plan``'s samples, rows), the hold kept with the samples."""
+    entry = _plan_entry(plan, duration, dt, payload_mass, key)
+    if entry.trajectory is None:
+        entry.trajectory = PiecewisePolynomial.FirstOrderHold(entry.times, entry.rows)
+    return entry.trajectory, entry.rows
 
 
 def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key=None):
@@ -172,8 +188,8 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key
     Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
     and ``rows`` (the samples, 39 x n).
     """
-    times, rows = sampled_plan(plan, duration, dt, payload_mass, key)
-    src = _named(builder, TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, rows)), "plan")
+    trajectory, rows = plan_trajectory(plan, duration, dt, payload_mass, key)
+    src = _named(builder, TrajectorySource(trajectory), "plan")
     split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), "plan_signals")
     builder.Connect(src.get_output_port(), split.get_input_port())
     ports = {name: split.get_output_port(i) for i, (name, _) in enumerate(PLAN_LAYOUT)}
