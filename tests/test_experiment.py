@@ -100,6 +100,29 @@ def test_divergence_is_reported():
     assert r.t[-1] < 2.0        # the monitor stopped the run
 
 
+def test_the_run_is_watched_every_10_ms_of_simulated_time(monkeypatch):
+    """The watch (simulation._Monitor.check) runs at t = 0, 0.01, 0.02, ... exactly, also in the
+    computed-torque diagram, whose PID's continuous state makes the simulator take about 3 more steps
+    a second than there are 1 ms periods (a check counted in steps, as a Simulator monitor would
+    count them, drifts off the 10 ms grid: 6.008 s instead of 6.000 s at 6 s); a diverging run stops
+    at the check that sees it, on that grid, with its logs ending there."""
+    from heavyarm.diagrams.experiment import simulation
+    seen = []
+    check = simulation._Monitor.check
+
+    def recording(self, root_context):
+        seen.append(root_context.get_time())
+        return check(self, root_context)
+    monkeypatch.setattr(simulation._Monitor, "check", recording)
+    simulate(PAPER, "computed_torque", duration=0.5)
+    assert np.allclose(seen, 0.01 * np.arange(51), rtol=0, atol=1e-12)
+    seen.clear()
+    r = simulate(load_scenario("paper_si_literal"), "ipsmc", duration=2.0)
+    stop = float(r.message.rsplit("t = ", 1)[1].split()[0])
+    assert not r.success and seen[-1] == pytest.approx(stop, abs=1e-9) == pytest.approx(r.t[-1], abs=1e-9)
+    assert abs(stop / 0.01 - round(stop / 0.01)) < 1e-6
+
+
 def test_committed_report_reproduces():
     folder = ROOT / "reports" / "paper"
     stored = json.loads((folder / "metrics.json").read_text())

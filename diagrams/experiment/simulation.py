@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import EventStatus
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
 from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_end, plan_key, plan_of, sample_plan_once
@@ -29,10 +29,11 @@ MONITOR_PERIOD = 0.01       # s between the monitor's checks of the state (a div
 
 
 class _Monitor:
-    """The Simulator's monitor (called after every step): stops a run that diverges and reports
-    progress.  Checks the plant state every ``MONITOR_PERIOD`` (NaN, a joint out of its range, a joint
-    resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s, whether the actuators
-    were saturated more than half the time since 1 s.  Between checks a call only counts the step."""
+    """The run's watch: stops a run that diverges and reports progress.  ``check`` runs every
+    ``MONITOR_PERIOD`` of simulated time (``_watch``: a periodic publish event, so Python is called at
+    100 Hz, not after every step as a Simulator monitor is) and checks the plant state (NaN, a joint out
+    of its range, a joint resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s,
+    whether the actuators were saturated more than half the time since 1 s."""
 
     def __init__(self, station, plant_context, controller, T, dt, progress):
         self.plant, self.ctx, self.actuated = station.plant, plant_context, station.actuated
@@ -41,15 +42,11 @@ class _Monitor:
         self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
         self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
         self.plan_q, self.dt = station.plan_rows[:6], dt
-        self.every = max(1, int(round(MONITOR_PERIOD / dt)))
-        self.calls, self.ok = self.every - 1, EventStatus.Succeeded()   # the first step is checked
-        self.on_stop_checks, self.stop_limit = np.zeros(6), int(round(STOP_TIME / (dt * self.every)))
+        self.ok, self.root = EventStatus.Succeeded(), None    # root: the simulator's context (simulate)
+        self.on_stop_checks = np.zeros(6)
+        self.stop_limit = int(round(STOP_TIME / MONITOR_PERIOD))
 
-    def __call__(self, root_context):
-        self.calls += 1
-        if self.calls < self.every:
-            return self.ok
-        self.calls = 0
+    def check(self, root_context):
         t = root_context.get_time()
         x = self.plant.GetPositionsAndVelocities(self.ctx)
         if not np.isfinite(x).all():
@@ -82,6 +79,21 @@ class _Monitor:
         return EventStatus.ReachedTermination(None, self.reason)
 
 
+def _watch():
+    """A LeafSystem whose periodic publish event (every MONITOR_PERIOD, from t = 0) returns
+    ``watch.check()``: the run's ``_Monitor`` on the simulator's root context, set by ``simulate``.
+    A status of ReachedTermination ends AdvanceTo at that instant."""
+    from pydrake.systems.framework import LeafSystem
+
+    class Watch(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.set_name("watch")
+            self.check = lambda: EventStatus.Succeeded()
+            self.DeclarePeriodicPublishEvent(MONITOR_PERIOD, 0.0, lambda context: self.check())
+    return Watch()
+
+
 def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float | None = None,
              meshcat=None) -> RunResult:
     """Runs ``controller`` on ``scenario``.
@@ -101,12 +113,15 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
         scenario = dataclasses.replace(scenario, duration=float(duration))
     T = scenario.duration
     station = build(scenario, controller, meshcat=meshcat)
-    sim = Simulator(station.diagram)
+    outer = DiagramBuilder()        # figure 5 and the run's watch beside it
+    outer.AddSystem(station.diagram)
+    watch = outer.AddSystem(_watch())
+    sim = Simulator(outer.Build())
     ctx = sim.get_mutable_context()
     plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)
     set_initial_state(station.plant, plant_ctx, scenario.trajectory.q_init, station.delays, ctx)
     monitor = _Monitor(station, plant_ctx, controller, T, scenario.time_step, progress)
-    sim.set_monitor(monitor)
+    watch.check = functools.partial(monitor.check, ctx)
     sim.Initialize()
     start = time.perf_counter()
     try:
