@@ -1,4 +1,4 @@
-# sweep run 604141d6cac03d06 (computed_torque): actuators saturated more than half of the time at t = 6.008 s
+# sweep run 604141d6cac03d06 (computed_torque): actuators saturated more than half of the time at t = 6.000 s
 # heavyarm run <this file> --controller computed_torque
 base: paper_flexible
 disturbance:

@@ -1,4 +1,4 @@
-# sweep run b3ca505ca09ce05e (computed_torque): actuators saturated more than half of the time at t = 6.008 s
+# sweep run b3ca505ca09ce05e (computed_torque): actuators saturated more than half of the time at t = 6.000 s
 # heavyarm run <this file> --controller computed_torque
 base: paper_flexible
 disturbance:
