@@ -63,6 +63,19 @@ def task_kinematics(q, tool):
 
 
 @njit(cache=True)
+def task_kinematics_many(Q, tool):
+    """``task_kinematics`` at every row of Q (n, 6, C-contiguous): (Y (n, 6), J (n, 6, 6)), the same
+    numbers as n calls, without n calls from Python (the logs' post-processing: x_e, eq. 40's D_x)."""
+    n = Q.shape[0]
+    Y, Js = np.empty((n, 6)), np.empty((n, 6, 6))
+    for k in range(n):
+        y, J = task_kinematics(Q[k], tool)
+        Y[k] = y
+        Js[k] = J
+    return Y, Js
+
+
+@njit(cache=True)
 def solve_task_jacobian(J, r):
     """u with J_y u = r by its structure (``kinematics.solve_task_jacobian``)."""
     r0, r1, r2, r3, r4, r5 = r[0], r[1], r[2], r[3], r[4], r[5]

@@ -354,6 +354,13 @@ def task_kinematics(q, frame: str = "tool"):
     return compiled.task_kinematics(_vec(q), frame == "tool")
 
 
+def task_kinematics_many(Q, frame: str = "tool"):
+    """``task_kinematics`` of every row of Q (n, 6): (Y (n, 6), J (n, 6, 6)), in one compiled loop."""
+    _check_frame(frame)
+    from heavyarm.systems import compiled
+    return compiled.task_kinematics_many(np.ascontiguousarray(np.asarray(Q, dtype=float).reshape(-1, 6)), frame == "tool")
+
+
 def solve_task_jacobian(J, r) -> np.ndarray:
     """u with J_y u = r, by the structure of ``task_jacobian``: rows 4-6 give u2 = r4,
     u3 + u6 = r5, u4 - u5 = r6, and the position rows leave a 2x2 system in (u4 + u5, u3).

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heavyarm.systems import kinematics as kin
-from heavyarm.systems.compiled import task_kinematics     # = kin.task_jacobian (tests/test_compiled.py)
+from heavyarm.systems.compiled import task_kinematics_many     # = kin.task_jacobian row by row (tests/test_compiled.py)
 from heavyarm.systems.sliding_mode import unit_scales
 
 SIGMA = 0.2785      # Lemma 1, eq. (27)
@@ -95,7 +95,7 @@ def lyapunov_check(model, t, q, s, eps: float, phi: float, K, units: str = "si",
     else:                      # task_inertia at every sample, stacked (the same products, batched)
         tool = frame == "tool"
         kin._check_frame(frame)
-        Ji = np.linalg.inv(np.array([task_kinematics(qk, tool)[1] for qk in q]).reshape(-1, 6, 6))
+        Ji = np.linalg.inv(task_kinematics_many(np.ascontiguousarray(q, dtype=float).reshape(-1, 6), tool)[1])
         D = np.array([model.mass_matrix(qk) for qk in q]).reshape(-1, 6, 6)
         sk, Dk = s, np.swapaxes(Ji, 1, 2) @ D @ Ji
         if units != "si":

@@ -242,3 +242,20 @@ def test_the_fused_place_diagram_equals_the_separate_blocks_through_the_contact_
     for name in a:
         tol = stiff if name in ("F_e", "F_contact", "contact") else 1e-9 * max(1.0, np.abs(b[name]).max())
         assert np.allclose(a[name], b[name], rtol=0, atol=tol), name
+
+
+@settings(max_examples=10, deadline=None)
+@given(SEEDS)
+def test_task_kinematics_of_many_rows_is_each_rows_own(seed):
+    """``kinematics.task_kinematics_many`` (the logs' x_e and eq. 40's D_x) returns, bit for bit, what
+    ``task_kinematics`` returns row by row, for a log's non-contiguous state columns too (a loop that
+    mixed up rows, or a copy that reordered a strided input, would not)."""
+    rng = np.random.default_rng(seed)
+    states = np.concatenate([np.array([random_state(rng)[0] for _ in range(7)]), rng.normal(size=(7, 6))], axis=1)
+    for frame in ("tool", "flange"):
+        Y, J = kin.task_kinematics_many(states[:, :6], frame)
+        assert Y.shape == (7, 6) and J.shape == (7, 6, 6)
+        for k in range(7):
+            y, Jk = kin.task_kinematics(states[k, :6], frame)
+            assert np.array_equal(Y[k], y) and np.array_equal(J[k], Jk)
+    assert kin.task_kinematics_many(np.zeros((0, 6)))[0].shape == (0, 6)

@@ -75,6 +75,11 @@ def machine() -> dict:
             "numpy": np.__version__}
 
 
+ANCHOR_ONE_LOGGER = "anchor, one logger"
+"""The row of the anchor's diagram logged as every other diagram is (one VectorLogSink): how much of a
+ratio to the yardstick the logging alone makes."""
+
+
 def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CONTROLLERS, progress=True,
                   compare_wall: bool = True, sweep: bool = True) -> dict:
     """Every controller's real-time factor, each run paired with an anchor run (module docstring).
@@ -90,9 +95,13 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     rows = {c: {"rtf": [], "anchor_rtf": [], "ratio": []} for c in controllers}
     anchor = anchor_scenario(scenario)
     realtime_factor(anchor, "computed_torque", measure_force=False, anchor=True)     # warm-up: imports, caches
+    rows[ANCHOR_ONE_LOGGER] = {"rtf": [], "anchor_rtf": [], "ratio": []}
     for k in range(repeat):
-        for c in controllers:
-            r, a = paired_realtime_factors(scenario, c, anchor)
+        for c in (*controllers, ANCHOR_ONE_LOGGER):
+            if c == ANCHOR_ONE_LOGGER:      # the yardstick's own diagram as every other diagram now logs
+                r, a = paired_realtime_factors(anchor, "computed_torque", anchor, measure_force=False)
+            else:
+                r, a = paired_realtime_factors(scenario, c, anchor)
             rows[c]["rtf"].append(r)
             rows[c]["anchor_rtf"].append(a)
             rows[c]["ratio"].append(r / a)
@@ -323,6 +332,11 @@ def benchmark_md(r: dict) -> str:
         lines.append(f"| {c} | {d['rtf_median']:.2f} ({d['rtf_min']:.2f}-{d['rtf_max']:.2f}) | "
                      f"{d['ratio_median']:.3f} ({d['ratio_min']:.3f}-{d['ratio_max']:.3f}) | {d['anchor_rtf_median']:.2f} |")
     lines.append("")
+    if ANCHOR_ONE_LOGGER in r["controllers"]:
+        lines += [f"Every diagram but the anchor logs its signals through one VectorLogSink (`parts.add_loggers`); "
+                  f"the anchor keeps a sink per signal, as the issue measured it. The row \"{ANCHOR_ONE_LOGGER}\" is "
+                  "the anchor's own diagram logged the new way, against the yardstick: the part of every ratio "
+                  "that the logging alone makes.", ""]
     if "compare_wall_s" in r:
         lines += [f"Whole `heavyarm compare {r['scenario']}` (every controller, figures, report, playback, in a "
                   f"fresh process): {r['compare_wall_s']:.1f} s wall (target < {COMPARE_TARGET:g} s)"

@@ -45,7 +45,7 @@ class RunResult:
             return self.signals[name]
         if name not in self._derived:
             if name == "x_e":
-                self._derived[name] = np.array([kin.task_kinematics(x[:6])[0] for x in self.signals["state"]])
+                self._derived[name] = kin.task_kinematics_many(self.signals["state"][:, :6])[0]
             elif name == "saturated":
                 self._derived[name] = (np.abs(self.signals["tau_cmd"]) > self.limits).astype(float)
             else:
