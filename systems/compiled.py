@@ -70,8 +70,10 @@ def task_kinematics_many(Q, tool):
     Y, Js = np.empty((n, 6)), np.empty((n, 6, 6))
     for k in range(n):
         y, J = task_kinematics(Q[k], tool)
-        Y[k] = y
-        Js[k] = J
+        for i in range(6):      # element by element: an array's slice assignment compiles numba's string
+            Y[k, i] = y[i]      # formatting for its shape error, seconds of compile on first use
+            for j in range(6):
+                Js[k, i, j] = J[i, j]
     return Y, Js
 
 
