@@ -288,17 +288,21 @@ def test_sweep_on_an_existing_cluster_started_with_the_dask_cli(tmp_path):
 
 def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
     """``heavyarm bench``'s sweep section (issue 14 item 6) runs the same runs serially and on real
-    LocalClusters of 1 and 2 workers; its speed-up and runs per minute come from those wall times
-    (a speed-up inverted, or taken from the wrong pair, would not match)."""
+    LocalClusters of 1 and 2 warmed workers, in rounds; its walls are the rounds' medians and its
+    speed-up the median of each round's ratio (a speed-up inverted, taken from the wrong pair, or from
+    one round only, would not match), and each worker's warm-up is timed apart from the sweep."""
+    import statistics
     from heavyarm.diagrams.experiment.bench import _sweep_md, sweep_throughput
-    s = sweep_throughput(n_runs=2, duration=0.05)
-    w = s["workers"]
-    assert set(w) == {1, 2} and all(w[n]["wall"] > 0 for n in w)
-    assert s["speedup"][2] == pytest.approx(w[1]["wall"] / w[2]["wall"])
+    s = sweep_throughput(n_runs=2, duration=0.05, rounds=2)
+    w, rounds = s["workers"], s["rounds"]
+    assert set(w) == {1, 2} and len(rounds) == 2 and all(w[n]["wall"] > 0 and w[n]["warm"] > 0 for n in w)
+    for n in (1, 2):
+        assert w[n]["wall"] == pytest.approx(statistics.median([r[n]["wall"] for r in rounds]))
+    assert s["speedup"][2] == pytest.approx(statistics.median([r[1]["wall"] / r[2]["wall"] for r in rounds]))
     assert s["runs_per_minute"][2] == pytest.approx(60 * 2 / w[2]["wall"])
     assert s["overhead_per_run"] == pytest.approx((w[1]["wall"] - s["serial"]) / 2)
     text = "\n".join(_sweep_md(json.loads(json.dumps(s))))       # as read back from benchmark.json
-    assert f"**{w[1]['wall'] / w[2]['wall']:.2f}x**" in text
+    assert f"**{s['speedup'][2]:.2f}x**" in text and "worker warm-up" in text
 
 
 def test_tune_report_says_when_no_trial_of_a_controller_kept_its_training_runs():

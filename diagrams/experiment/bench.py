@@ -145,14 +145,15 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
 
 SWEEP_RUNS, SWEEP_DURATION = 20, 2.0    # the scaling sweep: 20 noise seeds of `paper`, 2 s each (ipsmc)
 SWEEP_TARGET = 1.7                      # 2 workers against 1, on this 2-core machine (issue 14)
+SWEEP_ROUNDS = 3                        # rounds of serial, 1 worker, 2 workers (medians: the machine's speed drifts)
 
 
-def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION) -> dict:
+def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION, rounds: int = SWEEP_ROUNDS) -> dict:
     """The same sweep serially in this process and on a LocalCluster of 1 and of 2 single-threaded
     workers (``sweep.measure_scaling``): wall times, runs per minute, the 2-against-1 speed-up and
     the cluster's overhead per run (1-worker wall minus serial wall, over the runs)."""
     from heavyarm.diagrams.experiment.sweep import measure_scaling
-    m = measure_scaling(n_runs=n_runs, duration=duration, workers=(1, 2))
+    m = measure_scaling(n_runs=n_runs, duration=duration, workers=(1, 2), rounds=rounds)
     m["runs_per_minute"] = {n: 60.0 * n_runs / w["wall"] for n, w in m["workers"].items()}
     m["runs_per_minute"]["serial"] = 60.0 * n_runs / m["serial"]
     m["load_after"] = os.getloadavg()[0]
@@ -389,18 +390,22 @@ def _sweep_md(s: dict) -> list[str]:
     """The sweep-throughput section of the benchmark (``sweep_throughput``)."""
     w = {int(k): v for k, v in s["workers"].items()}     # JSON turns the worker counts into strings
     rpm = {str(k): v for k, v in s["runs_per_minute"].items()}
-    speedup = w[1]["wall"] / w[2]["wall"]
+    speedup = s["speedup"][2] if "2" not in s["speedup"] else s["speedup"]["2"]
     lines = ["## Sweep throughput (Dask, issue 14)", "",
-             f"The same sweep, {s['n_runs']} noise seeds of `paper` with ipsmc, {s['duration']:g} s each: serially "
-             "in the benchmark's process (after one warm-up run), then through `heavyarm sweep`'s machinery on a "
-             "`LocalCluster` of 1 and of 2 single-threaded worker processes (cluster start excluded; each "
-             "worker's first run pays its import of Drake). Load average before and after: "
+             f"The same sweep, {s['n_runs']} noise seeds of `paper` with ipsmc, {s['duration']:g} s each, in "
+             f"{len(s.get('rounds', [])) or 1} rounds of: serially in the benchmark's process, then through "
+             "`heavyarm sweep`'s machinery on a new `LocalCluster` of 1 and of 2 single-threaded worker processes. "
+             "Every process is warm before it is timed: this one and each worker after one run of its own "
+             "(the worker's import of Drake and of the compiled law's cache, timed apart: a cost a sweep pays "
+             "once per worker, not per run); cluster start excluded. Medians over the rounds; the speed-up is "
+             "the median of each round's ratio. Load average before and after: "
              f"{s['load_before']:.2f} / {s.get('load_after', float('nan')):.2f}.", "",
-             "| | wall [s] | runs per minute | mean run wall [s] | cluster start [s] |", "|---|---|---|---|---|",
-             f"| serial | {s['serial']:.1f} | {rpm['serial']:.1f} | {s['serial'] / s['n_runs']:.2f} | - |"]
+             "| | wall [s] | runs per minute | mean run wall [s] | cluster start [s] | worker warm-up [s] |",
+             "|---|---|---|---|---|---|",
+             f"| serial | {s['serial']:.1f} | {rpm['serial']:.1f} | {s['serial'] / s['n_runs']:.2f} | - | - |"]
     for n in sorted(w):
         lines.append(f"| {n} worker{'s' if n > 1 else ''} | {w[n]['wall']:.1f} | {rpm[str(n)]:.1f} | "
-                     f"{w[n]['mean_run_wall']:.2f} | {w[n]['start']:.1f} |")
+                     f"{w[n]['mean_run_wall']:.2f} | {w[n]['start']:.1f} | {w[n].get('warm', float('nan')):.1f} |")
     lines += ["", f"2 workers against 1: **{speedup:.2f}x** (target >= {SWEEP_TARGET:g}: "
               f"{'met' if speedup >= SWEEP_TARGET else 'not met'}); the cluster's overhead per run "
               f"(1-worker wall minus serial, over the runs): {1e3 * s['overhead_per_run']:.0f} ms.", ""]

@@ -537,32 +537,54 @@ def write_spec_copy(spec_path: Path, dest: Path) -> None:
     _replace(dest, Path(spec_path).read_bytes())
 
 
-def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), controller: str = "ipsmc") -> dict:
+def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), controller: str = "ipsmc",
+                    rounds: int = 1) -> dict:
     """Sweep throughput on 1 and 2 workers (issue 14 item 6), against the same runs done serially here.
 
-    The runs are ``paper`` with ``n_runs`` noise seeds, ``duration`` s each.  Returns seconds of wall
-    time: ``serial`` (in this process, after one warm-up run), per worker count the sweep's ``wall``
-    (cluster start excluded; the first run on each worker pays its import of Drake) and ``start``; the
-    ratio of 1-worker to n-worker wall time, and the per-run overhead of the cluster
-    (1-worker wall - serial) / n_runs.
+    The runs are ``paper`` with ``n_runs`` noise seeds, ``duration`` s each.  Each of ``rounds`` rounds
+    times the runs serially in this process, then through ``run_sweep`` on a new LocalCluster of each
+    worker count, every process warm: this one after one run, each worker after one run of its own
+    (``client.run``: the import of Drake, the compiled law's cache, the plan; timed apart as ``warm``,
+    a cost a sweep pays once per worker, not per run).  Returns seconds of wall time, medians over the
+    rounds: ``serial``, per worker count the sweep's ``wall`` (cluster start and warm-up excluded),
+    ``start`` and ``warm``; the speed-up of n workers over 1 (the median of each round's ratio) and
+    the per-run overhead of the cluster (1-worker wall - serial) / n_runs; ``rounds`` lists each
+    round's walls.
     """
+    import statistics
     import tempfile
     spec = spec_from_raw({"name": "scaling", "base": "paper", "duration": duration, "controllers": [controller],
                           "replications": n_runs}, "<scaling>")
     runs = plan_runs(spec)
-    run_row({"id": "warm", "controller": controller, "scenario_yaml": runs[0].scenario_yaml})
-    t = time.perf_counter()
-    for r in runs:
-        run_row({"id": r.id, "controller": r.controller, "scenario_yaml": r.scenario_yaml})
-    out = {"n_runs": n_runs, "duration": duration, "serial": time.perf_counter() - t, "workers": {},
-           "load_before": os.getloadavg()[0]}
+    warm_task = {"id": "warm", "controller": controller, "scenario_yaml": runs[0].scenario_yaml}
+    run_row(warm_task)
+    out = {"n_runs": n_runs, "duration": duration, "workers": {}, "load_before": os.getloadavg()[0], "rounds": []}
+    for _ in range(max(1, int(rounds))):
+        t = time.perf_counter()
+        for r in runs:
+            run_row({"id": r.id, "controller": r.controller, "scenario_yaml": r.scenario_yaml})
+        walls = {"serial": time.perf_counter() - t}
+        for n in workers:
+            t = time.perf_counter()
+            client, cluster = start_client(n)
+            try:
+                start = time.perf_counter() - t
+                t = time.perf_counter()
+                client.run(run_row, warm_task)          # on every worker, before the timed sweep
+                warm = time.perf_counter() - t
+                with tempfile.TemporaryDirectory() as tmp:
+                    done = run_sweep(runs, prepare_folder(Path(tmp) / "s"), client=client)
+            finally:
+                client.close()
+                cluster.close()
+            walls[n] = {"wall": done.wall_time, "start": start, "warm": warm,
+                        "mean_run_wall": float(np.mean([r["wall_time"] for r in done.rows]))}
+        out["rounds"].append(walls)
+    med = statistics.median
+    out["serial"] = med([r["serial"] for r in out["rounds"]])
     for n in workers:
-        with tempfile.TemporaryDirectory() as tmp:
-            done = run_sweep(runs, prepare_folder(Path(tmp) / "s"), workers=n)
-        out["workers"][n] = {"wall": done.wall_time - done.cluster_start, "start": done.cluster_start,
-                             "mean_run_wall": float(np.mean([r["wall_time"] for r in done.rows]))}
-    w = out["workers"]
-    if 1 in w:
-        out["overhead_per_run"] = (w[1]["wall"] - out["serial"]) / n_runs
-        out["speedup"] = {n: w[1]["wall"] / w[n]["wall"] for n in w}
+        out["workers"][n] = {k: med([r[n][k] for r in out["rounds"]]) for k in ("wall", "start", "warm", "mean_run_wall")}
+    if 1 in out["workers"]:
+        out["overhead_per_run"] = (out["workers"][1]["wall"] - out["serial"]) / n_runs
+        out["speedup"] = {n: med([r[1]["wall"] / r[n]["wall"] for r in out["rounds"]]) for n in workers}
     return out
