@@ -259,3 +259,18 @@ def test_task_kinematics_of_many_rows_is_each_rows_own(seed):
             y, Jk = kin.task_kinematics(states[k, :6], frame)
             assert np.array_equal(Y[k], y) and np.array_equal(J[k], Jk)
     assert kin.task_kinematics_many(np.zeros((0, 6)))[0].shape == (0, 6)
+
+
+def test_the_paper_diagram_runs_the_specialised_update():
+    """The fused paper diagram's position loop runs ``_compiled_step``'s closure once initialized (a
+    condition that sent it back to the general ``_update_compiled`` would cost only speed, and no
+    equivalence test would see it), and the place diagram, which reads the supervisor's selection,
+    the general one."""
+    from pydrake.systems.analysis import Simulator
+    from heavyarm.diagrams.recipe.figure5 import build
+    for name, special in (("paper", True), ("place", False)):
+        st = build(load_scenario(name), "ipsmc")
+        sim = Simulator(st.diagram)
+        sim.Initialize()
+        loop = st.diagram.GetSubsystemByName("position_loop")
+        assert ("_compiled_step.<locals>.step" in loop._step[0].__qualname__) is special, name

@@ -406,3 +406,8 @@ def test_the_kept_plan_check_is_the_machines_own():
     heavy = plan_check(load_scenario("paper", overrides={"plant.payload_weight": 8000.0}))
     # the luff (joint 2) carries the load's moment: 4000 N more of it on the ~20 m boom is about 0.1 of its limit
     assert heavy["effort_ratio"][1] > again["effort_ratio"][1] + 0.05
+    # the same machine on a plan twice as long: the telescopes' peak velocity halves (a key without the plan
+    # would hand out the paper plan's ratios)
+    T = PAPER.trajectory.plan_duration
+    slow = plan_check(load_scenario("paper", overrides={"trajectory.plan_duration": 2 * T, "duration": 2 * T + 1}))
+    assert slow["velocity_ratio"][3] == pytest.approx(again["velocity_ratio"][3] / 2, rel=1e-4)   # sampled peak

@@ -299,10 +299,14 @@ def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
     for n in (1, 2):
         assert w[n]["wall"] == pytest.approx(statistics.median([r[n]["wall"] for r in rounds]))
     assert s["speedup"][2] == pytest.approx(statistics.median([r[1]["wall"] / r[2]["wall"] for r in rounds]))
+    assert s["speedup_with_warmup"][2] == pytest.approx(statistics.median(
+        [(r[1]["wall"] + r[1]["warm"]) / (r[2]["wall"] + r[2]["warm"]) for r in rounds]))
     assert s["runs_per_minute"][2] == pytest.approx(60 * 2 / w[2]["wall"])
     assert s["overhead_per_run"] == pytest.approx((w[1]["wall"] - s["serial"]) / 2)
     text = "\n".join(_sweep_md(json.loads(json.dumps(s))))       # as read back from benchmark.json
     assert f"**{s['speedup'][2]:.2f}x**" in text and "worker warm-up" in text
+    assert f"counted in (what this 2-run sweep of 0.05 s runs costs from a started cluster): " \
+           f"{s['speedup_with_warmup'][2]:.2f}x" in text
 
 
 def test_tune_report_says_when_no_trial_of_a_controller_kept_its_training_runs():

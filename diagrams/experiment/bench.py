@@ -345,13 +345,19 @@ def benchmark_md(r: dict) -> str:
                   + ".", ""]
     rows = [(f"{c} ratio to the anchor (median of pairs) >= {bound:g}", r["controllers"][c]["ratio_median"], bound)
             for c, bound in TARGETS if c in r["controllers"]]
+    one = r["controllers"].get(ANCHOR_ONE_LOGGER, {}).get("ratio_median")
     if rows or "compare_wall_s" in r:
-        lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
+        lines += ["## Targets", "", "Met against the fixed yardstick (the anchor as the issue measured it). The "
+                  "last column divides by the row \"" + ANCHOR_ONE_LOGGER + "\": the ratio to the anchor logged as "
+                  "the controllers now are (like for like, approximately: the controllers log more signals, "
+                  "so one sink saves them more).", "",
+                  "| target | measured | met | like for like |", "|---|---|---|---|"]
         for text, value, bound in rows:
-            lines.append(f"| {text} | {value:.3f} | {'yes' if value >= bound else 'no'} |")
+            like = f"{value / one:.3f}" if one else "-"
+            lines.append(f"| {text} | {value:.3f} | {'yes' if value >= bound else 'no'} | {like} |")
         if "compare_wall_s" in r:
             lines.append(f"| compare wall time < {COMPARE_TARGET:g} s | {r['compare_wall_s']:.1f} s | "
-                         f"{'yes' if r['compare_wall_s'] < COMPARE_TARGET else 'no'} |")
+                         f"{'yes' if r['compare_wall_s'] < COMPARE_TARGET else 'no'} | - |")
         lines.append("")
     if r.get("sweep"):
         lines += _sweep_md(r["sweep"])
@@ -406,7 +412,15 @@ def _sweep_md(s: dict) -> list[str]:
     for n in sorted(w):
         lines.append(f"| {n} worker{'s' if n > 1 else ''} | {w[n]['wall']:.1f} | {rpm[str(n)]:.1f} | "
                      f"{w[n]['mean_run_wall']:.2f} | {w[n]['start']:.1f} | {w[n].get('warm', float('nan')):.1f} |")
-    lines += ["", f"2 workers against 1: **{speedup:.2f}x** (target >= {SWEEP_TARGET:g}: "
+    lines += ["", f"2 workers against 1, warm: **{speedup:.2f}x** (target >= {SWEEP_TARGET:g}: "
               f"{'met' if speedup >= SWEEP_TARGET else 'not met'}); the cluster's overhead per run "
-              f"(1-worker wall minus serial, over the runs): {1e3 * s['overhead_per_run']:.0f} ms.", ""]
+              f"(1-worker wall minus serial, over the runs): {1e3 * s['overhead_per_run']:.0f} ms."]
+    if "speedup_with_warmup" in s:
+        e = s["speedup_with_warmup"]
+        e2 = e["2"] if "2" in e else e[2]
+        lines += [f"End to end, each worker's warm-up counted in (what this {s['n_runs']}-run sweep of "
+                  f"{s['duration']:g} s runs costs from a started cluster): {e2:.2f}x "
+                  f"({'meets' if e2 >= SWEEP_TARGET else 'below'} the {SWEEP_TARGET:g} target; the warm-up is "
+                  "paid once per worker, so a longer sweep tends to the warm figure)."]
+    lines.append("")
     return lines

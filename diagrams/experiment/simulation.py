@@ -30,7 +30,7 @@ MONITOR_PERIOD = 0.01       # s between the monitor's checks of the state (a div
 
 class _Monitor:
     """The run's watch: stops a run that diverges and reports progress.  ``check`` runs every
-    ``MONITOR_PERIOD`` of simulated time (``_watch``: a periodic publish event, so Python is called at
+    ``watch_period(dt)`` of simulated time (``_watch``: a periodic publish event, so Python is called at
     100 Hz, not after every step as a Simulator monitor is) and checks the plant state (NaN, a joint out
     of its range, a joint resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s,
     whether the actuators were saturated more than half the time since 1 s."""
@@ -42,9 +42,9 @@ class _Monitor:
         self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
         self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
         self.plan_q, self.dt = station.plan_rows[:6], dt
-        self.ok, self.root = EventStatus.Succeeded(), None    # root: the simulator's context (simulate)
+        self.ok, self.period = EventStatus.Succeeded(), watch_period(dt)
         self.on_stop_checks = np.zeros(6)
-        self.stop_limit = int(round(STOP_TIME / MONITOR_PERIOD))
+        self.stop_limit = int(round(STOP_TIME / self.period))
 
     def check(self, root_context):
         t = root_context.get_time()
@@ -79,8 +79,17 @@ class _Monitor:
         return EventStatus.ReachedTermination(None, self.reason)
 
 
-def _watch():
-    """A LeafSystem whose periodic publish event (every MONITOR_PERIOD, from t = 0) returns
+def watch_period(dt: float) -> float:
+    """The watch's period: the whole number of control periods ``dt`` nearest MONITOR_PERIOD (at least
+    one), so that it checks at control instants (10 ms at the scenarios' 1 ms).  Where that multiple
+    and Drake's own grid of the plant's steps round differently (a time step such as 0.1 ms), the
+    watch's instants add steps of rounding size: a discrete diagram is unchanged, one with continuous
+    states (computed_torque's PID) integrates across them, which moves its results at rounding level."""
+    return max(1, int(round(MONITOR_PERIOD / dt))) * dt
+
+
+def _watch(period: float):
+    """A LeafSystem whose periodic publish event (every ``period``, from t = 0) returns
     ``watch.check()``: the run's ``_Monitor`` on the simulator's root context, set by ``simulate``.
     A status of ReachedTermination ends AdvanceTo at that instant."""
     from pydrake.systems.framework import LeafSystem
@@ -90,7 +99,7 @@ def _watch():
             super().__init__()
             self.set_name("watch")
             self.check = lambda: EventStatus.Succeeded()
-            self.DeclarePeriodicPublishEvent(MONITOR_PERIOD, 0.0, lambda context: self.check())
+            self.DeclarePeriodicPublishEvent(period, 0.0, lambda context: self.check())
     return Watch()
 
 
@@ -115,7 +124,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     station = build(scenario, controller, meshcat=meshcat)
     outer = DiagramBuilder()        # figure 5 and the run's watch beside it
     outer.AddSystem(station.diagram)
-    watch = outer.AddSystem(_watch())
+    watch = outer.AddSystem(_watch(watch_period(scenario.time_step)))
     sim = Simulator(outer.Build())
     ctx = sim.get_mutable_context()
     plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)

@@ -547,7 +547,8 @@ def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), con
     (``client.run``: the import of Drake, the compiled law's cache, the plan; timed apart as ``warm``,
     a cost a sweep pays once per worker, not per run).  Returns seconds of wall time, medians over the
     rounds: ``serial``, per worker count the sweep's ``wall`` (cluster start and warm-up excluded),
-    ``start`` and ``warm``; the speed-up of n workers over 1 (the median of each round's ratio) and
+    ``start`` and ``warm``; the speed-up of n workers over 1 (the median of each round's ratio; and
+    ``speedup_with_warmup``, each worker's warm-up added to its sweep's wall) and
     the per-run overhead of the cluster (1-worker wall - serial) / n_runs; ``rounds`` lists each
     round's walls.
     """
@@ -587,4 +588,7 @@ def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), con
     if 1 in out["workers"]:
         out["overhead_per_run"] = (out["workers"][1]["wall"] - out["serial"]) / n_runs
         out["speedup"] = {n: med([r[1]["wall"] / r[n]["wall"] for r in out["rounds"]]) for n in workers}
+        # end to end: the workers' warm-up counted in, as a sweep of these n_runs pays it once per worker
+        out["speedup_with_warmup"] = {n: med([(r[1]["wall"] + r[1]["warm"]) / (r[n]["wall"] + r[n]["warm"])
+                                              for r in out["rounds"]]) for n in workers}
     return out
