@@ -172,3 +172,25 @@ def test_actuator_units_follow_the_joints():
 def test_docs_are_linked_relative_to_a_report_inside_the_checkout(tmp_path):
     assert report._doc(report.ROOT / "reports" / "paper", "readings.md") == "[docs/readings.md](../../docs/readings.md)"
     assert report._doc(tmp_path / "rep", "errata.md") == "`docs/errata.md`"
+
+
+def test_figures_drawn_on_two_processes_are_those_of_one(short_report, tmp_path, monkeypatch):
+    """``_figures`` on 2 forked processes writes, byte for byte, the files one process writes, with the
+    same captions in the same order, and each process builds only its own share of the figures (a
+    share drawn twice, or one left out, or a caption list of one process's share only, would show)."""
+    import matplotlib.pyplot as plt
+    s, results, _ = short_report
+    one = report._figures(results, s, tmp_path / "one", workers=1)
+    built = []
+    subplots = plt.subplots
+
+    def counting(*a, **k):
+        built.append(1)
+        return subplots(*a, **k)
+    monkeypatch.setattr(plt, "subplots", counting)
+    two = report._figures(results, s, tmp_path / "two", workers=2)
+    assert two == one
+    drawn = [n for n, _ in one if n.startswith("fig")]
+    assert len(built) == (len(drawn) + 1) // 2          # this process's share: every other figure from the first
+    for name, _ in one:
+        assert (tmp_path / "one" / name).read_bytes() == (tmp_path / "two" / name).read_bytes(), name

@@ -109,8 +109,9 @@ def _figures(results: dict, scenario: Scenario, fig_dir: Path, skip=(), workers:
 
 
 def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, shares: int, skip=()):
-    """``_figures`` in one process: every figure is built, and those with index = ``share`` (mod
-    ``shares``) are laid out and saved."""
+    """``_figures`` in one process: the figures with index = ``share`` (mod ``shares``) are built, laid
+    out and saved, the others only listed (share 0, the caller's process, returns the whole list and
+    renders the diagram's picture)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -119,15 +120,19 @@ def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, 
     t = first.t
     sliding = {n: r for n, r in results.items() if n in SLIDING_MODE and "s" in r}
 
-    def save(fig, name, caption):
-        if name in skip:
-            plt.close(fig)
-            return
-        if len(out) % shares == share:
-            fig.tight_layout()
-            fig.savefig(fig_dir / name, dpi=90)
-        plt.close(fig)
-        out.append((name, caption))
+    def figure(name, caption):
+        """Runs the decorated ``draw() -> Figure`` and saves its figure as ``name`` when the figure is
+        this process's share (and not in ``skip``); lists (name, caption) in every process."""
+        def run(draw):
+            if name in skip:
+                return
+            if len(out) % shares == share:
+                fig = draw()
+                fig.tight_layout()
+                fig.savefig(fig_dir / name, dpi=90)
+                plt.close(fig)
+            out.append((name, caption))
+        return run
 
     def legend(ax, **kw):
         ax.legend(fontsize=7, **kw)
@@ -142,20 +147,23 @@ def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, 
 
     def joint_grid(value, scale, ylabel, plan, name, caption):
         """One panel per joint (named), ``value(r)[:, i] * scale(unit)`` of every controller."""
-        fig, axs = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
-        for i, ax in enumerate(axs.flat):
-            k, u = scale(units[i])
-            if plan:
-                ax.plot(t, first["state_r"][:, i] * k, "k--", lw=1.5, label="plan q_r")
-            for n, r in results.items():
-                ax.plot(r.t, value(r)[:, i] * k, **style(n))
-            ax.ticklabel_format(axis="y", useOffset=False)
-            ax.set_title(JOINT_NAMES[i], fontsize=9)
-            ax.set_ylabel(ylabel.format(joint=JOINT_NAMES[i].split("_")[0], unit=u), fontsize=8)
-        for ax in axs[-1]:
-            ax.set_xlabel("t [s]", fontsize=8)
-        legend(axs[0, 0])
-        save(fig, name, caption)
+        @figure(name,
+                caption)
+        def draw():
+            fig, axs = plt.subplots(2, 3, figsize=(12, 5.5), sharex=True)
+            for i, ax in enumerate(axs.flat):
+                k, u = scale(units[i])
+                if plan:
+                    ax.plot(t, first["state_r"][:, i] * k, "k--", lw=1.5, label="plan q_r")
+                for n, r in results.items():
+                    ax.plot(r.t, value(r)[:, i] * k, **style(n))
+                ax.ticklabel_format(axis="y", useOffset=False)
+                ax.set_title(JOINT_NAMES[i], fontsize=9)
+                ax.set_ylabel(ylabel.format(joint=JOINT_NAMES[i].split("_")[0], unit=u), fontsize=8)
+            for ax in axs[-1]:
+                ax.set_xlabel("t [s]", fontsize=8)
+            legend(axs[0, 0])
+            return fig
 
     joint_grid(lambda r: r["state"][:, :6], _deg, "{joint} [{unit}]", True, "fig07_joint_plan.png",
                "Figure 7: the joint plan q_r (black dashed) and every controller's actual joints q (logged state), "
@@ -164,129 +172,152 @@ def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, 
                lambda u: (1e3, "mm") if u == "m" else _deg(u), "q_r - q [{unit}]", False, "fig07b_joint_error.png",
                "Joint tracking error q_r - q of every controller, per joint (prismatic joints in mm, revolute in deg).")
 
-    fig, (top, side) = plt.subplots(1, 2, figsize=(11, 5))
-    for ax, (i, j), title in ((top, (0, 1), "top view (X-Y)"), (side, (1, 2), "side view (Y-Z)")):
-        ax.plot(first["x_r"][:, i], first["x_r"][:, j], "k--", lw=1.5, label="reference x_r")
-        ax.plot(*first["x_r"][0, [i, j]], "ko", ms=4, label="start")
-        ax.plot(0.0, 0.0, "k+", ms=10, label="base origin")
-        for name, r in results.items():
-            ax.plot(r["x_e"][:, i], r["x_e"][:, j], **style(name, 1.0))
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel(f"{'XYZ'[i]} [m]"); ax.set_ylabel(f"{'XYZ'[j]} [m]"); ax.set_title(title, fontsize=9)
-        ax.grid(alpha=0.3)
-    legend(top)
-    save(fig, "fig08_cartesian_path.png", "Figure 8: the tool point's path in the base frame, to scale (equal "
-         "aspect: a millimetre error is invisible here; figures 9-11 and the per-controller panels show it).")
+    @figure("fig08_cartesian_path.png",
+            "Figure 8: the tool point's path in the base frame, to scale (equal "
+            "aspect: a millimetre error is invisible here; figures 9-11 and the per-controller panels show it).")
+    def draw():
+        fig, (top, side) = plt.subplots(1, 2, figsize=(11, 5))
+        for ax, (i, j), title in ((top, (0, 1), "top view (X-Y)"), (side, (1, 2), "side view (Y-Z)")):
+            ax.plot(first["x_r"][:, i], first["x_r"][:, j], "k--", lw=1.5, label="reference x_r")
+            ax.plot(*first["x_r"][0, [i, j]], "ko", ms=4, label="start")
+            ax.plot(0.0, 0.0, "k+", ms=10, label="base origin")
+            for name, r in results.items():
+                ax.plot(r["x_e"][:, i], r["x_e"][:, j], **style(name, 1.0))
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel(f"{'XYZ'[i]} [m]"); ax.set_ylabel(f"{'XYZ'[j]} [m]"); ax.set_title(title, fontsize=9)
+            ax.grid(alpha=0.3)
+        legend(top)
+        return fig
 
     for i, ax_name in enumerate(AXES):
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [1, 1.4]})
-        a1.plot(t, first["x_r"][:, i], "k--", lw=1.5, label="reference x_r")
-        for name, r in results.items():
-            a1.plot(r.t, r["x_e"][:, i], **style(name, 1.0))
-            err = np.maximum(1e3 * np.abs(r.tracking_error(ax_name)), 1e-7)
-            a2.semilogy(r.t, err, **style(name, 0.8))
-        a2.axhline(1e3 * ERROR_FLOOR, color="0.4", ls=":", lw=1, label=f"floor {1e3 * ERROR_FLOOR:g} mm")
-        a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel(f"|x_r - x_e|, {ax_name.upper()} [mm]")
-        a2.set_xlabel("t [s]")
-        a2.set_ylim(bottom=max(a2.get_ylim()[0], 1e-6))
-        legend(a1, ncol=3); legend(a2, ncol=3)
-        save(fig, f"fig{9 + i:02d}_{ax_name}_tracking.png",
-             f"Figure {9 + i}: {ax_name.upper()} of the tool point, every controller against the reference, and "
-             f"the error |x_r - x_e| beneath on a log scale (dotted: the {1e3 * ERROR_FLOOR:g} mm floor below which "
-             "the claims table ranks no controller).")
+        @figure(f"fig{9 + i:02d}_{ax_name}_tracking.png",
+                f"Figure {9 + i}: {ax_name.upper()} of the tool point, every controller against the reference, and "
+                f"the error |x_r - x_e| beneath on a log scale (dotted: the {1e3 * ERROR_FLOOR:g} mm floor below which "
+                "the claims table ranks no controller).")
+        def draw():
+            fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [1, 1.4]})
+            a1.plot(t, first["x_r"][:, i], "k--", lw=1.5, label="reference x_r")
+            for name, r in results.items():
+                a1.plot(r.t, r["x_e"][:, i], **style(name, 1.0))
+                err = np.maximum(1e3 * np.abs(r.tracking_error(ax_name)), 1e-7)
+                a2.semilogy(r.t, err, **style(name, 0.8))
+            a2.axhline(1e3 * ERROR_FLOOR, color="0.4", ls=":", lw=1, label=f"floor {1e3 * ERROR_FLOOR:g} mm")
+            a1.set_ylabel(f"{ax_name.upper()} [m]"); a2.set_ylabel(f"|x_r - x_e|, {ax_name.upper()} [mm]")
+            a2.set_xlabel("t [s]")
+            a2.set_ylim(bottom=max(a2.get_ylim()[0], 1e-6))
+            legend(a1, ncol=3); legend(a2, ncol=3)
+            return fig
 
-    fig, axs = plt.subplots(len(results), 3, figsize=(12, 1.9 * len(results) + 0.6), sharex=True, squeeze=False)
-    for row, (name, r) in zip(axs, results.items()):
-        for ax, ax_name in zip(row, AXES):
-            e = 1e3 * r.tracking_error(ax_name)
-            ax.plot(r.t, e, color=color_of(name), lw=0.8)
-            ax.set_title(f"{name}: {ax_name.upper()}, RMS {np.sqrt(np.mean(e ** 2)):.3g} mm", fontsize=8)
-            ax.set_ylabel(f"x_r - x_e [mm]", fontsize=7)
-            ax.tick_params(labelsize=7)
-    for ax in axs[-1]:
-        ax.set_xlabel("t [s]", fontsize=8)
-    save(fig, "fig15_error_per_controller.png", "Tracking error x_r - x_e of the tool point, one row per controller "
-         "and one column per axis, each panel on its own scale (so that controllers whose errors differ by "
-         "a few per cent, such as ipsmc and power, can be read).")
+    @figure("fig15_error_per_controller.png",
+            "Tracking error x_r - x_e of the tool point, one row per controller "
+            "and one column per axis, each panel on its own scale (so that controllers whose errors differ by "
+            "a few per cent, such as ipsmc and power, can be read).")
+    def draw():
+        fig, axs = plt.subplots(len(results), 3, figsize=(12, 1.9 * len(results) + 0.6), sharex=True, squeeze=False)
+        for row, (name, r) in zip(axs, results.items()):
+            for ax, ax_name in zip(row, AXES):
+                e = 1e3 * r.tracking_error(ax_name)
+                ax.plot(r.t, e, color=color_of(name), lw=0.8)
+                ax.set_title(f"{name}: {ax_name.upper()}, RMS {np.sqrt(np.mean(e ** 2)):.3g} mm", fontsize=8)
+                ax.set_ylabel(f"x_r - x_e [mm]", fontsize=7)
+                ax.tick_params(labelsize=7)
+        for ax in axs[-1]:
+            ax.set_xlabel("t [s]", fontsize=8)
+        return fig
 
     tau_units = tuple("N" if u == "m" else "N m" for u in units[:6])   # the joints' own units: m -> N, rad -> N m
-    fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
-    for name, r in results.items():
+    @figure("fig12_control_forces.png",
+            "Applied actuator forces tau (after the saturation) of every controller, "
+            "per joint.")
+    def draw():
+        fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+        for name, r in results.items():
+            for j, ax in enumerate(axs.flat):
+                ax.plot(r.t, r["tau"][:, j] / 1e3, **style(name, 0.7))
         for j, ax in enumerate(axs.flat):
-            ax.plot(r.t, r["tau"][:, j] / 1e3, **style(name, 0.7))
-    for j, ax in enumerate(axs.flat):
-        ax.set_title(JOINT_NAMES[j], fontsize=9)
-        ax.set_ylabel(f"tau [k{tau_units[j]}]", fontsize=8)
-    for ax in axs[-1]:
-        ax.set_xlabel("t [s]", fontsize=8)
-    legend(axs[0, 0])
-    save(fig, "fig12_control_forces.png", "Applied actuator forces tau (after the saturation) of every controller, "
-         "per joint.")
-
-    fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
-    task = first.columns.get("s", ("x", "y", "z", "theta_x", "theta_a", "sigma"))
-    s_units = first.units.get("s", ("m/s",) * 3 + ("rad/s",) * 2 + ("m/s",))
-    for name, r in sliding.items():
-        for j, ax in enumerate(axs.flat):
-            ax.semilogy(r.t, np.maximum(np.abs(r["s"][:, j]), 1e-12), **style(name, 0.7))
-    for j, ax in enumerate(axs.flat):
-        ax.set_title(f"s_{task[j]}", fontsize=9)
-        ax.set_ylabel(f"|s_{task[j]}| [{s_units[j]}]", fontsize=8)
-    for ax in axs[-1]:
-        ax.set_xlabel("t [s]", fontsize=8)
-    if sliding:
+            ax.set_title(JOINT_NAMES[j], fontsize=9)
+            ax.set_ylabel(f"tau [k{tau_units[j]}]", fontsize=8)
+        for ax in axs[-1]:
+            ax.set_xlabel("t [s]", fontsize=8)
         legend(axs[0, 0])
-    save(fig, "fig13_sliding_variable.png", "The sliding variable s (eq. 17, SI) of the sliding-mode position loops, "
-         "per task axis, log scale.")
+        return fig
 
-    fig, axs = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
-    for name, r in results.items():
-        if "F_e" in r:
-            for j, ax in enumerate(axs):
-                ax.plot(r.t, r["F_d"][:, j] - r["F_e"][:, j], **style(name, 0.7))
-    for j, ax in enumerate(axs):
-        ax.set_ylabel(f"F_d,{'xyz'[j]} - F_e,{'xyz'[j]} [N]", fontsize=8)
-    axs[-1].set_xlabel("t [s]")
-    legend(axs[0], ncol=3)
-    save(fig, "fig14_force_error.png", "Force error F_d - F_e at the payload weld (the sensor's filtered reading), "
-         "per axis of the base frame.")
+    @figure("fig13_sliding_variable.png",
+            "The sliding variable s (eq. 17, SI) of the sliding-mode position loops, "
+            "per task axis, log scale.")
+    def draw():
+        fig, axs = plt.subplots(2, 3, figsize=(12, 6), sharex=True)
+        task = first.columns.get("s", ("x", "y", "z", "theta_x", "theta_a", "sigma"))
+        s_units = first.units.get("s", ("m/s",) * 3 + ("rad/s",) * 2 + ("m/s",))
+        for name, r in sliding.items():
+            for j, ax in enumerate(axs.flat):
+                ax.semilogy(r.t, np.maximum(np.abs(r["s"][:, j]), 1e-12), **style(name, 0.7))
+        for j, ax in enumerate(axs.flat):
+            ax.set_title(f"s_{task[j]}", fontsize=9)
+            ax.set_ylabel(f"|s_{task[j]}| [{s_units[j]}]", fontsize=8)
+        for ax in axs[-1]:
+            ax.set_xlabel("t [s]", fontsize=8)
+        if sliding:
+            legend(axs[0, 0])
+        return fig
+
+    @figure("fig14_force_error.png",
+            "Force error F_d - F_e at the payload weld (the sensor's filtered reading), "
+            "per axis of the base frame.")
+    def draw():
+        fig, axs = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
+        for name, r in results.items():
+            if "F_e" in r:
+                for j, ax in enumerate(axs):
+                    ax.plot(r.t, r["F_d"][:, j] - r["F_e"][:, j], **style(name, 0.7))
+        for j, ax in enumerate(axs):
+            ax.set_ylabel(f"F_d,{'xyz'[j]} - F_e,{'xyz'[j]} [N]", fontsize=8)
+        axs[-1].set_xlabel("t [s]")
+        legend(axs[0], ncol=3)
+        return fig
 
     ly = {n: r for n, r in sliding.items() if r.lyapunov and "V" in r}
     if ly:
-        fig, axs = plt.subplots(1, len(ly), figsize=(4 * len(ly) + 1, 3.8), sharey=True, squeeze=False)
-        late = [r["V"][r.t >= 1.0, 0] for r in ly.values()]
-        floor = min((v[v > 0].min() for v in late if (v > 0).any()), default=1e-12) / 100
-        for ax, (name, r) in zip(axs[0], ly.items()):
-            ax.semilogy(r.t, np.maximum(r["V"][:, 0], floor), color=color_of(name), lw=0.9, label=f"V, {name}")
-            ax.axhline(r.lyapunov["bound"], color="k", ls="--", lw=1.2, label="bound (40)")
-            ax.axhline(r.lyapunov["bound_n_axes"], color="k", ls=":", lw=1.2, label="bound (40), n axes")
-            ax.axvline(1.0, color="0.6", lw=0.8)
-            ax.set_title(f"{name}: V_max / bound = {r.lyapunov['tightness']:.2g}", fontsize=9)
-            ax.set_xlabel("t [s]")
-            legend(ax)
-        axs[0, 0].set_ylabel(f"V = 1/2 s^T D_x s [{next(iter(ly.values())).units['V'][0]}]")
-        axs[0, 0].set_ylim(bottom=floor)
-        save(fig, "fig16_lyapunov.png", "Lyapunov function V(t) of each sliding-mode run (log scale) against the "
-             "ultimate bound (40) as printed (dashed) and with n sigma phi for n axes (dotted); the check starts "
-             "after the transient (grey line, 1 s).")
+        @figure("fig16_lyapunov.png",
+                "Lyapunov function V(t) of each sliding-mode run (log scale) against the "
+                "ultimate bound (40) as printed (dashed) and with n sigma phi for n axes (dotted); the check starts "
+                "after the transient (grey line, 1 s).")
+        def draw():
+            fig, axs = plt.subplots(1, len(ly), figsize=(4 * len(ly) + 1, 3.8), sharey=True, squeeze=False)
+            late = [r["V"][r.t >= 1.0, 0] for r in ly.values()]
+            floor = min((v[v > 0].min() for v in late if (v > 0).any()), default=1e-12) / 100
+            for ax, (name, r) in zip(axs[0], ly.items()):
+                ax.semilogy(r.t, np.maximum(r["V"][:, 0], floor), color=color_of(name), lw=0.9, label=f"V, {name}")
+                ax.axhline(r.lyapunov["bound"], color="k", ls="--", lw=1.2, label="bound (40)")
+                ax.axhline(r.lyapunov["bound_n_axes"], color="k", ls=":", lw=1.2, label="bound (40), n axes")
+                ax.axvline(1.0, color="0.6", lw=0.8)
+                ax.set_title(f"{name}: V_max / bound = {r.lyapunov['tightness']:.2g}", fontsize=9)
+                ax.set_xlabel("t [s]")
+                legend(ax)
+            axs[0, 0].set_ylabel(f"V = 1/2 s^T D_x s [{next(iter(ly.values())).units['V'][0]}]")
+            axs[0, 0].set_ylim(bottom=floor)
+            return fig
 
     ended = {n: r for n, r in results.items() if r.plan_end is not None and (r.t >= r.plan_end).any()}
     if ended:
-        fig, axs = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
-        for name, r in ended.items():
-            after = r.t >= r.plan_end
-            res = r.tool_position()[after] - r["x_r"][after, :3]
+        @figure("fig17_residual_vibration.png",
+                "Residual vibration: the true tool point (on a flexible boom the "
+                "bent one) minus the held reference after the plan ends, every controller, per axis.")
+        def draw():
+            fig, axs = plt.subplots(1, 3, figsize=(12, 3.6), sharex=True)
+            for name, r in ended.items():
+                after = r.t >= r.plan_end
+                res = r.tool_position()[after] - r["x_r"][after, :3]
+                for i, ax in enumerate(axs):
+                    ax.plot(r.t[after] - r.plan_end, 1e3 * res[:, i], color=color_of(name), lw=0.9, label=name)
             for i, ax in enumerate(axs):
-                ax.plot(r.t[after] - r.plan_end, 1e3 * res[:, i], color=color_of(name), lw=0.9, label=name)
-        for i, ax in enumerate(axs):
-            ax.set_title(f"{AXES[i].upper()}", fontsize=9)
-            ax.set_xlabel("t after the plan ends [s]")
-        axs[0].set_ylabel("tool - reference [mm]")
-        axs[0].legend(fontsize=7)
-        save(fig, "fig17_residual_vibration.png", "Residual vibration: the true tool point (on a flexible boom the "
-             "bent one) minus the held reference after the plan ends, every controller, per axis.")
+                ax.set_title(f"{AXES[i].upper()}", fontsize=9)
+                ax.set_xlabel("t after the plan ends [s]")
+            axs[0].set_ylabel("tool - reference [mm]")
+            axs[0].legend(fontsize=7)
+            return fig
 
-    if "ipsmc" in results:
+    if "ipsmc" in results and share == 0:
         from heavyarm.diagrams.experiment.diagram import diagram_graphviz, render
         png = render(diagram_graphviz(scenario, "ipsmc"), "png")
         if png is not None:
