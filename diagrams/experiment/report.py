@@ -137,6 +137,14 @@ def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, 
     def legend(ax, **kw):
         ax.legend(fontsize=7, **kw)
 
+    def label_panels(axs, titles, ylabels):
+        """Each panel's title and y label (in reading order), and "t [s]" under the bottom row."""
+        for ax, title, ylabel in zip(axs.flat, titles, ylabels):
+            ax.set_title(title, fontsize=9)
+            ax.set_ylabel(ylabel, fontsize=8)
+        for ax in axs[-1]:
+            ax.set_xlabel("t [s]", fontsize=8)
+
     order = {n: len(results) - i for i, n in enumerate(results)}
 
     def style(name, lw=0.9):
@@ -234,11 +242,7 @@ def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, 
         for name, r in results.items():
             for j, ax in enumerate(axs.flat):
                 ax.plot(r.t, r["tau"][:, j] / 1e3, **style(name, 0.7))
-        for j, ax in enumerate(axs.flat):
-            ax.set_title(JOINT_NAMES[j], fontsize=9)
-            ax.set_ylabel(f"tau [k{tau_units[j]}]", fontsize=8)
-        for ax in axs[-1]:
-            ax.set_xlabel("t [s]", fontsize=8)
+        label_panels(axs, JOINT_NAMES, [f"tau [k{u}]" for u in tau_units])
         legend(axs[0, 0])
         return fig
 
@@ -252,11 +256,7 @@ def _draw_figures(results: dict, scenario: Scenario, fig_dir: Path, share: int, 
         for name, r in sliding.items():
             for j, ax in enumerate(axs.flat):
                 ax.semilogy(r.t, np.maximum(np.abs(r["s"][:, j]), 1e-12), **style(name, 0.7))
-        for j, ax in enumerate(axs.flat):
-            ax.set_title(f"s_{task[j]}", fontsize=9)
-            ax.set_ylabel(f"|s_{task[j]}| [{s_units[j]}]", fontsize=8)
-        for ax in axs[-1]:
-            ax.set_xlabel("t [s]", fontsize=8)
+        label_panels(axs, [f"s_{a}" for a in task], [f"|s_{a}| [{u}]" for a, u in zip(task, s_units)])
         if sliding:
             legend(axs[0, 0])
         return fig
