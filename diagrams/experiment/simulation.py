@@ -203,6 +203,8 @@ def simulate_many(scenario, controllers, progress=None, done=None, workers: int 
                         for c in mine:
                             pickle.dump((c, simulate(scenario, c)), f, protocol=pickle.HIGHEST_PROTOCOL)
                     code = 0
+                except BrokenPipeError:     # the parent stopped reading (Ctrl-C, an error): nothing to report
+                    pass
                 except BaseException:       # noqa: BLE001 (the parent reports the worker as failed)
                     import traceback
                     traceback.print_exc()
@@ -215,7 +217,7 @@ def simulate_many(scenario, controllers, progress=None, done=None, workers: int 
             if done is not None:
                 done(c, results[c])
         for pid, r, mine in children:
-            with os.fdopen(r, "rb") as f:
+            with os.fdopen(r, "rb") as f:       # (closed on Ctrl-C: a worker still writing gets EPIPE)
                 for _ in mine:
                     try:
                         c, res = pickle.load(f)
