@@ -11,7 +11,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 
 from heavyarm.diagrams.experiment.result import RunResult
-from heavyarm.diagrams.recipe.figure5 import SIGNALS, SLIDING_MODE, build, plan_end, plan_key, plan_of, sample_plan_once
+from heavyarm.diagrams.recipe.figure5 import (SIGNALS, SLIDING_MODE, build, plan_end, plan_key, plan_of,
+                                            sample_plan_once, shift_ahead)
 from heavyarm.diagrams.recipe.parts import model_plant, read_logs, set_initial_state
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.stability import lyapunov_check
@@ -143,6 +144,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     if progress is not None:
         progress(controller, t_end, T)
     times, signals = read_logs(station.loggers, ctx)
+    shift_ahead(signals, station.ahead)
     columns, units = {n: SIGNALS[n][0] for n in signals}, {n: SIGNALS[n][1] for n in signals}
     if "plant_state" in signals:        # a flexible boom: its whole state, and the true tool point
         columns["plant_state"] = tuple(station.plant.GetStateNames(False))

@@ -38,6 +38,7 @@ SIGNALS = {   # name -> (columns, units): what every diagram logs, every control
                 JOINT_UNITS + tuple(f"{u}/s" for u in JOINT_UNITS)),
     "x_r": (TASK, TASK_UNITS),
     "x_d": (TASK, TASK_UNITS),
+    "xdot_d": (TASK, tuple(f"{u}/s" for u in TASK_UNITS)),
     "s": (TASK, tuple(f"{u}/s" for u in TASK_UNITS)),
     "F_d": (("x", "y", "z"), ("N",) * 3),
     "F_e": (("x", "y", "z"), ("N",) * 3),
@@ -67,6 +68,19 @@ class Station:
     plan_rows: np.ndarray       # the sampled plan (parts.sample_plan)
     actuated: np.ndarray        # indices of [q, v] of the actuated joints in the plant's state
     delays: list                # (measurement delay, its history at rest): parts.set_initial_state
+    ahead: tuple = ()           # logged signals computed for the next instant (``shift_ahead``)
+
+
+def shift_ahead(signals: dict, names) -> dict:
+    """The logs of ``names`` moved one row later, in place: a signal a discrete loop computes at its
+    event t_n from the plan sample of t_{n+1} (``parts.add_plan``) is logged at t_n but belongs to the
+    state logged at t_{n+1}; its first row is kept.  Then every row k of the run's log holds the
+    state, the reference and the command of the same instant t_k."""
+    for name in names:
+        if name in signals:
+            x = signals[name]
+            x[1:] = x[:-1].copy()
+    return signals
 
 
 def place_plan(s) -> trajectory.PlacePlan:
@@ -199,7 +213,12 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     q0 = np.asarray(s.trajectory.q_init, float)
     state = parts.add_measurement(builder, arm.state, joint_noise(sensors), sensors.delay_steps, dt, s.duration,
                                   [s.seed, 1], "joint_sensors", np.concatenate([q0, np.zeros(6)]), delays)
-    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass, key=plan_key(s))
+    plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass, key=plan_key(s),
+                          ahead=not continuous)
+    # The discrete loops read, at their event t_n, the state the plant has just stepped to, x(t_{n+1}):
+    # they get the plan sample of that instant (parts.add_plan); the logs and the continuous computed
+    # torque, the plan of their own instant.
+    loop_plan = plan.ahead if plan.ahead is not None else plan
     signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     if sensors.enabled:
         signals["state_measured"] = state
@@ -222,14 +241,14 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
                                                       sensors.force_noise, sensors.delay_steps, s.duration,
                                                       [s.seed, 2], delays,
                                                       host=law if fused and state is arm.state else None)
-        F_ref = plan.F_d
+        F_ref = loop_plan.F_d
 
     if controller == "computed_torque":
         tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
         if supervisor is not None:      # (the supervisor never switches this controller)
             bed.connect_supervisor(builder, supervisor, state, plan.x_r)
     else:
-        x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e, F_I=F_ref)
+        x_d = parts.add_impedance(builder, s.impedance, dt, loop_plan, F_e, F_I=F_ref)
         if supervisor is not None:
             bed.connect_supervisor(builder, supervisor, state, x_d.x_d)
             if controller in HYBRID:    # the selection switches back: z resumes position control from where it is
@@ -238,7 +257,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
         # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
         # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
-        carried = None if not task_mixing else plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
+        carried = None if not task_mixing else loop_plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
         position = parts.add_position_loop(builder, law, x_d, state, F_f, carried,
                                            S=supervisor.S if (supervisor is not None and task_mixing) else None)
         if task_mixing:                 # eq. 26 in task space, inside the position loop's update
@@ -247,7 +266,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
             tau_cmd = parts.add_mixer(builder, s.force.selection, s.force.mixing, position.tau_p, position.tau_f)
         else:
             tau_cmd = position.tau_p
-        signals.update(x_d=x_d.x_d, s=position.s)
+        signals.update(x_d=x_d.x_d, xdot_d=x_d.xdot_d, s=position.s)
     if law is None or law.friction is None:     # else the law's update has added it
         tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)
@@ -263,4 +282,4 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     diagram.set_name(f"heavyarm_{controller}")
     vmax = np.array([plant.GetJointByName(n).velocity_upper_limits()[0] for n in JOINT_NAMES])
     return Station(diagram, plant, loggers, controller, limits, vmax, plan.rows, parts.actuated_indices(plant),
-                   delays)
+                   delays, ("x_d", "xdot_d") if plan.ahead is not None else ())

@@ -160,7 +160,7 @@ def _plan_entry(plan, duration, dt, payload_mass, key):
         return _PLANS[full]
     times, rows = sample_plan(plan, duration, dt, payload_mass)
     rows.setflags(write=False)
-    entry = SimpleNamespace(times=times, rows=rows, trajectory=None)
+    entry = SimpleNamespace(times=times, rows=rows, trajectory=None, ahead=None)
     if full is not None:
         while len(_PLANS) >= 4:
             _PLANS.pop(next(iter(_PLANS)))
@@ -168,15 +168,28 @@ def _plan_entry(plan, duration, dt, payload_mass, key):
     return entry
 
 
-def plan_trajectory(plan, duration: float, dt: float, payload_mass: float, key=None):
-    """(the first-order hold through ``sampled_plan``'s samples, rows), the hold kept with the samples."""
+def plan_trajectory(plan, duration: float, dt: float, payload_mass: float, key=None, ahead: bool = False):
+    """(the first-order hold through ``sampled_plan``'s samples, rows), the hold kept with the samples.
+
+    ``ahead``: the hold through the same samples one control period ahead, t -> plan(t + dt): the plan
+    sample of the state a discrete loop reads at its event t_n, which is the state the plant has just
+    stepped to, x(t_{n+1}) (``add_plan``; docs/figure5.md, "Timing")."""
     entry = _plan_entry(plan, duration, dt, payload_mass, key)
-    if entry.trajectory is None:
-        entry.trajectory = PiecewisePolynomial.FirstOrderHold(entry.times, entry.rows)
-    return entry.trajectory, entry.rows
+    slot = "ahead" if ahead else "trajectory"
+    if getattr(entry, slot, None) is None:
+        times, rows = (entry.times[:-1], entry.rows[:, 1:]) if ahead else (entry.times, entry.rows)
+        setattr(entry, slot, PiecewisePolynomial.FirstOrderHold(times, rows))
+    return getattr(entry, slot), entry.rows
 
 
-def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key=None):
+def _plan_ports(builder, trajectory, name: str) -> dict:
+    src = _named(builder, TrajectorySource(trajectory), name)
+    split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), f"{name}_signals")
+    builder.Connect(src.get_output_port(), split.get_input_port())
+    return {port: split.get_output_port(i) for i, (port, _) in enumerate(PLAN_LAYOUT)}
+
+
+def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key=None, ahead: bool = False):
     """The trajectory source and the force reference of figure 5.
 
     The plan is sampled once at the controller's instants and replayed by a C++ TrajectorySource
@@ -185,15 +198,23 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key
     ``key``: a hashable description of ``plan`` (None: none); the samples of a plan with the same key,
     duration, period and payload are sampled once per process (every controller of a comparison
     replays the same plan) and shared read-only.
+    ``ahead``: also a second source (``plan_ahead``) replaying the same samples one period ahead, for
+    the discrete loops.  Drake orders a discrete plant and a discrete controller at the same period so
+    that the controller's event at t_n reads the state the plant has just stepped to, x(t_{n+1}), and
+    its command drives the step from there (tests/test_recipe.py, the timing tests): the plan sample of
+    that state is plan(t_{n+1}).  Logged signals and continuous controllers (computed torque, which
+    reads x(t_n) at t_n) use the plan of their own instant.
     Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
-    and ``rows`` (the samples, 39 x n).
+    ``rows`` (the samples, 39 x n) and, with ``ahead``, ``ahead`` (the same ports one period ahead;
+    else ``ahead`` is None).
     """
     trajectory, rows = plan_trajectory(plan, duration, dt, payload_mass, key)
-    src = _named(builder, TrajectorySource(trajectory), "plan")
-    split = _named(builder, Demultiplexer([n for _, n in PLAN_LAYOUT]), "plan_signals")
-    builder.Connect(src.get_output_port(), split.get_input_port())
-    ports = {name: split.get_output_port(i) for i, (name, _) in enumerate(PLAN_LAYOUT)}
-    return SimpleNamespace(rows=rows, **ports)
+    ports = _plan_ports(builder, trajectory, "plan")
+    lead = None
+    if ahead:
+        lead = SimpleNamespace(**_plan_ports(builder, plan_trajectory(plan, duration, dt, payload_mass, key,
+                                                                      ahead=True)[0], "plan_ahead"))
+    return SimpleNamespace(rows=rows, ahead=lead, **ports)
 
 
 def add_force_sensor(builder, plant, state, tau_filter: float, dt: float, noise: float = 0.0, delay_steps: int = 0,
