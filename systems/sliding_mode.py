@@ -66,24 +66,36 @@ _ZERO3 = np.zeros(3)
 _TRANSLATIONAL = np.array([True, True, True, False, False, True])   # p_x, p_y, p_z, sigma [m]
 
 
-def unit_scales(units: str, scale: str = "force"):
-    """(U, V) of the reaching-law boundary rho_SI(s) = V rho_law(U s) (module docstring, ERRATA R1)."""
+def unit_scales(units: str, scale: str = "force", levers=None):
+    """(U, V) of the reaching-law boundary rho_SI(s) = V rho_law(U s) (module docstring, ERRATA R1).
+
+    ``levers`` (2, m): the lever at which the law acts on each rotational axis (theta_x, theta_a): a
+    rate s [rad/s] is the tool speed L s, and the law's force at the tool is the moment L rho (W = I),
+    or its acceleration the angular acceleration rho / L (W = D_y).  So the paper's numbers mean the
+    same on every axis (docs/readings.md section 2.1).  None: one unit length of the system (1 mm in
+    "mm", 1 m in "si"), the earlier reading, in which the law's N-mm-s term is a moment in N mm on
+    rad/s and gives the rotational axes next to no feedback."""
     if units not in UNITS:
         raise ValueError(f"reaching-law units must be one of {UNITS}, got {units!r}")
     if scale not in SCALES:
         raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
-    if units == "si":
-        return np.ones(6), np.ones(6)
-    U = np.where(_TRANSLATIONAL, 1e3, 1.0)          # m/s -> mm/s; rad/s unchanged
+    length = 1e3 if units == "mm" else 1.0           # the law's length units per metre
+    L = np.full(2, 1.0 / length) if levers is None else np.asarray(levers, dtype=float).reshape(2)
+    if not np.all(L > 0):
+        raise ValueError(f"levers must be two positive lengths in m, got {levers!r}")
+    U = np.full(6, length)                          # m/s -> mm/s on p and sigma
+    U[3:5] = length * L                             # rad/s -> the tool's speed at the lever
     if scale == "inertia":
-        return U, 1.0 / U                           # mm/s^2 -> m/s^2; rad/s^2 unchanged
-    return U, np.where(_TRANSLATIONAL, 1.0, 1e-3)   # N stays N; N mm -> N m
+        return U, 1.0 / U                           # mm/s^2 -> m/s^2, and the tool's acceleration -> rad/s^2
+    V = np.ones(6)
+    V[3:5] = L                                      # the law's force at the lever -> a moment in N m
+    return U, V
 
 
-def scaled_reaching_law(rho, units: str = "si", scale: str = "force"):
-    """rho with the unit boundary of ``unit_scales`` folded in (the identity for "si")."""
-    U, V = unit_scales(units, scale)
-    if units == "si":
+def scaled_reaching_law(rho, units: str = "si", scale: str = "force", levers=None):
+    """rho with the unit boundary of ``unit_scales`` folded in (the identity where U = V = 1)."""
+    U, V = unit_scales(units, scale, levers)
+    if np.all(U == 1.0) and np.all(V == 1.0):
         return rho
     return lambda s: V * rho(U * s)
 
@@ -153,7 +165,8 @@ class SlidingModeController(LeafSystem):
     does so when this output is the whole command); ``host_force_sensor`` folds the wrist force sensor
     and its filter into it too, and ``pack_inputs`` has it read all its inputs from one port.
 
-    ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring).
+    ``units``: "si" or "mm" (the paper's N-mm-s for the reaching law; module docstring); ``levers``:
+    the rotational axes' levers of ``unit_scales`` (m; None: the earlier unit-length reading).
     ``task_selection``: S_y on y = [p_x, p_y, p_z, theta_x, theta_a, sigma], 1 = position axis
     (default systems.force.PAPER_TASK_S: force control along z, theta_x and theta_a, the task image
     of the paper's force joints 1, 2, 6; systems.force.R3_TASK_S is z and theta_a only).
@@ -165,7 +178,7 @@ class SlidingModeController(LeafSystem):
                  Lambda=1e-4, period: float = 1e-3, scale: str = "force", frame: str = "tool",
                  output_F_p: bool = True, force_input: bool = False, *, units: str = "si",
                  mixing: str | None = None, task_selection=PAPER_TASK_S, linear_gain: float = 10.0,
-                 selection_input: bool = False, compiled: bool = True, friction=None):
+                 selection_input: bool = False, compiled: bool = True, friction=None, levers=None):
         super().__init__()
         if scale not in SCALES:
             raise ValueError(f"reaching scale must be one of {SCALES}, got {scale!r}")
@@ -174,7 +187,7 @@ class SlidingModeController(LeafSystem):
         self.law = law
         self._model = model
         self._rho = scaled_reaching_law(make_reaching_law(law, params or ReachingLawParams(), linear_gain), units,
-                                        scale)
+                                        scale, levers)
         self._Lambda = np.broadcast_to(np.asarray(Lambda, dtype=float), (6,)).copy()
         self._scale, self._frame = scale, frame
         self._mixing = mixing
@@ -206,7 +219,7 @@ class SlidingModeController(LeafSystem):
             p = params or ReachingLawParams()
             inner = (p.mu ** (p.alpha1 - 1.0) if p.nfal_variant == "printed"
                      else p.mu ** (p.alpha2 - 1.0) * np.tanh(p.mu / p.phi))
-            U, V = unit_scales(units, scale)
+            U, V = unit_scales(units, scale, levers)
             self._compiled = dict(
                 chain=cc.ChainModel(model.plant, kin.JOINT_NAMES), law=law,
                 params=[p.eps, p.alpha2, p.mu, p.phi, inner, p.k1, p.beta1, p.k2, p.beta2, float(p.literal_k2),

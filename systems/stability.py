@@ -42,12 +42,12 @@ def task_inertia(model, q, frame: str = "tool") -> np.ndarray:
     return Ji.T @ model.mass_matrix(q) @ Ji
 
 
-def to_law_units(s, D_x, units: str):
+def to_law_units(s, D_x, units: str, levers=None):
     """(s, D_x) in the unit system of the reaching-law numbers (module docstring)."""
-    if units == "si":
+    if units == "si" and levers is None:
         return s, D_x
-    U, _ = unit_scales(units, "force")
-    return s * U, 1e3 * D_x / np.outer(U, U)
+    U, _ = unit_scales(units, "force", levers)
+    return s * U, (1e3 if units == "mm" else 1.0) * D_x / np.outer(U, U)
 
 
 def lyapunov_V(s, D_x) -> float:
@@ -87,20 +87,20 @@ class LyapunovCheck:
 
 
 def lyapunov_check(model, t, q, s, eps: float, phi: float, K, units: str = "si", scale: str = "force",
-                   after: float = 1.0, frame: str = "tool") -> LyapunovCheck:
+                   after: float = 1.0, frame: str = "tool", levers=None) -> LyapunovCheck:
     """V(t) = 1/2 s^T D_x s over a log (t (n), q (n, 6), s (n, 6) in SI) against bound (40)."""
     t, q, s = np.asarray(t), np.asarray(q), np.asarray(s)
     if scale == "inertia":     # ds/dt = -rho(s): unit mass, s in the law's units
-        sk, Dk = s * unit_scales(units, scale)[0], np.broadcast_to(np.eye(6), (len(t), 6, 6))
+        sk, Dk = s * unit_scales(units, scale, levers)[0], np.broadcast_to(np.eye(6), (len(t), 6, 6))
     else:                      # task_inertia at every sample, stacked (the same products, batched)
         tool = frame == "tool"
         kin._check_frame(frame)
         Ji = np.linalg.inv(task_kinematics_many(np.ascontiguousarray(q, dtype=float).reshape(-1, 6), tool)[1])
         D = np.array([model.mass_matrix(qk) for qk in q]).reshape(-1, 6, 6)
         sk, Dk = s, np.swapaxes(Ji, 1, 2) @ D @ Ji
-        if units != "si":
-            U, _ = unit_scales(units, "force")
-            sk, Dk = s * U, 1e3 * Dk / np.outer(U, U)
+        if units != "si" or levers is not None:
+            U, _ = unit_scales(units, "force", levers)
+            sk, Dk = s * U, (1e3 if units == "mm" else 1.0) * Dk / np.outer(U, U)
     V = 0.5 * np.einsum("ki,kij,kj->k", sk, Dk, sk)
     lam_max, lam_min = 0.0, np.inf
     if len(t):

@@ -2,8 +2,9 @@
 
 Starts from the project's first reading (``paper_si``: the sliding-mode law in SI, the payload out of
 the position loop, the selection on joints, the literal sign(qdot), no sensor filter, the 8 s plan)
-and applies one interpretation at a time, cumulatively, until the faithful ``paper`` reading; then
-two sensitivity rows on top of it (Lambda = 40, K_fp = 0).  Every controller runs at every step on
+and applies one interpretation at a time, cumulatively, until the faithful ``paper`` reading (the
+earlier paper reading of issues 11-19 on the way, then the timing fix and the readings T2, T3 of
+issue 20); then two sensitivity rows on top of it (Lambda = 40, K_fp = 0).  Every controller runs at every step on
 the same plant, plan, disturbance and seed.
 """
 from __future__ import annotations
@@ -27,9 +28,15 @@ STEPS = (
      {"sliding_mode.units": "mm"}),
     ("+ smooth sign in f_dis and a 50 Hz force-sensor filter", "R4",
      {"disturbance.sign_form": "tanh", "force.sensor_filter": 0.00318}),
-    ("+ the plan inside the velocity limits (8.25 s) = paper", "R6",
+    ("+ the plan inside the velocity limits (8.25 s): the earlier paper reading", "R6",
      {"trajectory.plan_duration": 8.25}),
-    ("paper with Lambda = 40 (paper_tuned)", "E5",
+    ("+ the plan sample of the state each loop reads (the one-period lag removed)", "timing",
+     {"reference_timing": "same_instant"}),
+    ("+ force control engaged at contact only (free motion position-controlled)", "T2",
+     {"force.engage": "contact"}),
+    ("+ the reaching law on the rotations at the tool's lever = paper", "T3",
+     {"sliding_mode.rotation": "lever"}),
+    ("paper with Lambda = 40 (paper_tuned, the A = 40 reading)", "T1",
      {"sliding_mode.Lambda": 40.0}),
     ("paper with K_fp = 0 (no force feedback in eq. 25)", "R5",
      {"sliding_mode.Lambda": 1e-4, "force.K_fp": 0.0}),

@@ -564,7 +564,10 @@ def _controllers_md(s: Scenario, names, out: Path) -> list[str]:
         force = ", ".join(a for a, k in zip(TASK_AXES, fl.task_selection) if not k)
         mixing = (f"eq. 26 read in task space (ERRATA R3, P1, P5; {readings} section 1), `mixing: {fl.mixing}`: "
                   "`tau = J_y^T [D_y delta_ddot_S + C_y delta_dot_S + G_y + S W rho(s) + (I - S) [F_f - F_d; 0]]`, "
-                  f"position control along {pos}, force control along {force or 'none'}")
+                  f"position control along {pos}, force control along {force or 'none'} "
+                  + ("throughout, also in free space (`force.engage: always`, the earlier reading)"
+                     if fl.engage == "always" else "in contact only: free motion is position-controlled on every "
+                     f"axis (`force.engage: contact`; {readings} section 1.5)"))
     else:
         mixing = (f"eq. 26 on joints, `mixing: {fl.mixing}` (ERRATA P4): `tau = S tau_p + (I - S) tau_f` with the "
                   f"joint selection {fl.selection}")
@@ -603,7 +606,7 @@ def _parameters_md(s: Scenario) -> list[str]:
     imp, sm, p, fl, d, tr = s.impedance, s.sliding_mode, s.sliding_mode.laws, s.force, s.disturbance, s.trajectory
     if fl.mixing in ("task", "task_additive"):
         sel = (f"{fl.mixing}; task S = {[int(x) for x in fl.task_selection]} on [x, y, z, theta_x, theta_a, sigma] "
-               "(1 = position)")
+               f"(1 = position), force axes engaged {'always' if fl.engage == 'always' else 'in contact only'}")
     else:
         sel = f"{fl.mixing}; joint S = {[int(x) for x in fl.selection]} on q1..q6 (1 = position)"
     filt = (f"first order, tau = {1e3 * fl.sensor_filter:.3g} ms ({1 / (2 * np.pi * fl.sensor_filter):.3g} Hz)"

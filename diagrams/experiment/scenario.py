@@ -64,6 +64,14 @@ class SlidingMode:
     reaching_scale: str = "force"   # "force" (eq. 24 as printed) or "inertia" (W = D_y)
     units: str = "mm"               # the paper's numbers read in its N-mm-s ("mm") or in SI ("si") (ERRATA R1)
     laws: ReachingLawParams = field(default_factory=ReachingLawParams)
+    rotation: str = "lever"         # the reaching law on theta_x, theta_a: "lever" (acting at ``levers``) or
+                                    # "unit_length" (at one unit length, 1 mm or 1 m: the earlier reading)
+    levers: list[float] = field(default_factory=lambda: [11.9, 0.71])   # m: the tool from the luff's axis at
+                                    # home (q4 + q5 + a6), the load's corner from its centre (unit_scales)
+
+    def rotation_levers(self):
+        """The levers that ``systems.sliding_mode.unit_scales`` takes (None: the unit-length reading)."""
+        return list(self.levers) if self.rotation == "lever" else None
 
 
 @dataclass
@@ -75,6 +83,9 @@ class ForceLoop:
     mixing: str = "task"            # eq. 26: "task" or "task_additive" (task_selection; ERRATA R3), or the joint
                                     # readings "additive" and "literal" (selection; docs/errata.md P4)
     sensor_filter: float = 0.0      # s, first-order filter of F_e (0: none)
+    engage: str = "contact"         # when task_selection's force axes are force-controlled: "contact" (only in
+                                    # contact, the place supervisor's switch; free motion is position-controlled
+                                    # on every axis) or "always" (the earlier reading: also in free space)
 
 
 @dataclass
@@ -91,6 +102,9 @@ class Scenario:
     duration: float = 10.0          # s, simulated time
     time_step: float = 1e-3         # s, plant step and controller period
     seed: int = 0                   # seeds every random term
+    reference_timing: str = "same_instant"   # the discrete loops' plan sample: of the state they read (t_{n+1},
+                                    # "same_instant") or of their event's time stamp ("one_period_late": the
+                                    # timing of the earlier reports, kept for the ablation; docs/figure5.md)
     plant: PlantConfig = field(default_factory=PlantConfig)        # what is simulated (truth)
     controller_model: ArmBody = field(default_factory=ArmBody)      # what every controller believes
     trajectory: Trajectory = field(default_factory=Trajectory)
@@ -148,6 +162,9 @@ CHOICES = {
     "disturbance.sign_form": ("sign", "tanh", "threshold"),
     "sliding_mode.laws.nfal_variant": ("printed", "continuous"),
     "force.mixing": ("task", "task_additive", "additive", "literal"),
+    "force.engage": ("contact", "always"),
+    "reference_timing": ("same_instant", "one_period_late"),
+    "sliding_mode.rotation": ("lever", "unit_length"),
     "disturbance.periodic_where": ("joints123", "cartesian"),
 }
 MAX_TEXT = 10_000               # characters of a description
@@ -474,6 +491,9 @@ def validate(s: Scenario, where="<scenario>") -> None:
         sel = getattr(s.force, key)
         if len(sel) != 6 or any(x not in (0.0, 1.0) for x in sel):
             bad(f"force.{key}", sel, "must be six entries of 0 or 1")
+    L = s.sliding_mode.levers
+    if len(L) != 2 or not all(1e-3 <= x <= 100.0 for x in L):
+        bad("sliding_mode.levers", L, "must be two lengths in [0.001, 100] m (theta_x, theta_a)")
     if s.place.enabled:
         _check_place(s, bad)
     for key in ("q_init", "q_end"):
@@ -515,6 +535,8 @@ def _check_place(s: Scenario, bad) -> None:
     p, bed, q = s.place, s.place.bed, s.trajectory.q_end
     if s.trajectory.kind != "quintic":
         bad("trajectory.kind", s.trajectory.kind, "the place task approaches the bed on a quintic")
+    if s.force.engage != "contact":
+        bad("force.engage", s.force.engage, "the place task's supervisor engages force control at contact")
     if s.force.mixing not in ("task", "task_additive"):
         bad("force.mixing", s.force.mixing, "the place task switches the task-space selection: must be task or "
             "task_additive")

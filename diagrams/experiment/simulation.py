@@ -295,7 +295,7 @@ def lyapunov_summary(scenario, result, after: float = 1.0) -> dict:
     K = k1 + k2 (systems.stability).  Adds the signal ``V`` to ``result`` and returns the summary."""
     p, sm = scenario.sliding_mode.laws, scenario.sliding_mode
     check = lyapunov_check(_belief_model(scenario), result.t, result["state"][:, :6], result["s"], p.eps, p.phi,
-                           p.k1 + p.k2, sm.units, sm.reaching_scale, after=after)
+                           p.k1 + p.k2, sm.units, sm.reaching_scale, after=after, levers=sm.rotation_levers())
     result.signals["V"] = check.V[:, None]
     result.columns["V"], result.units["V"] = ("V",), ("J" if sm.units == "si" else "N mm",)
     return {"bound": float(check.bound), "bound_n_axes": float(check.bound_n), "lambda": float(check.lam),

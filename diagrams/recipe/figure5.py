@@ -149,6 +149,16 @@ def holding_force(body, q) -> np.ndarray:
     return -plant.CalcGravityGeneralizedForces(ctx)
 
 
+def free_motion_selection(s) -> tuple:
+    """The task selection of eq. 26 while nothing is touched (1 = position axis): every axis under
+    position control when force control engages at contact (``force.engage: contact``, the default
+    reading: in free space the wrist force is m (a + g), with nothing to push on, and eq. 25 could only
+    shape the vertical acceleration; docs/readings.md section 1.5), ``force.task_selection`` throughout
+    with ``force.engage: always`` (the earlier reading).  The place supervisor switches to
+    ``force.task_selection`` at contact."""
+    return tuple(s.force.task_selection) if s.force.engage == "always" else (1.0,) * 6
+
+
 def position_law(s, controller: str, compiled: bool = True, friction: bool = False):
     """The position loop of ``controller`` on the controllers' model of the arm (eqs. 14-24, and for
     the hybrid laws under a task-space mixing also eq. 26, in the same update).
@@ -174,8 +184,9 @@ def position_law(s, controller: str, compiled: bool = True, friction: bool = Fal
         return SlidingModeController(model, controller, sm.laws, sm.Lambda, dt, sm.reaching_scale, output_F_p=False,
                                      force_input=True, units=sm.units,
                                      mixing=mixing if mixing in TASK_MIXING else None,
-                                     task_selection=s.force.task_selection,
-                                     selection_input=s.place.enabled and mixing in TASK_MIXING, **fric)
+                                     task_selection=free_motion_selection(s),
+                                     selection_input=s.place.enabled and mixing in TASK_MIXING, levers=sm.rotation_levers(),
+                                     **fric)
     w = s.baselines.omega_n
     return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w, **fric)
 
@@ -214,7 +225,7 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     state = parts.add_measurement(builder, arm.state, joint_noise(sensors), sensors.delay_steps, dt, s.duration,
                                   [s.seed, 1], "joint_sensors", np.concatenate([q0, np.zeros(6)]), delays)
     plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass, key=plan_key(s),
-                          ahead=not continuous)
+                          ahead=not continuous and s.reference_timing == "same_instant")
     # The discrete loops read, at their event t_n, the state the plant has just stepped to, x(t_{n+1}):
     # they get the plan sample of that instant (parts.add_plan); the logs and the continuous computed
     # torque, the plan of their own instant.

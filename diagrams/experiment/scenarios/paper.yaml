@@ -5,10 +5,13 @@ description: >-
   reaching law, the impedance) in its own N-mm-s units, converted at one boundary (R1); every
   controller's model is the whole nominal arm with its 4000 N payload (R2); the selection of eq. 26
   in task space, the paper's force joints 1, 2, 6 read as force control along z, the one direction
-  their force reference covers (R3); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter (R4); eq. 12
+  their force reference covers (R3), engaged where there is something to push on: free motion, all of
+  this task, is position-controlled on every axis (T-series reading of issue 20, docs/readings.md 1.5); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter (R4); eq. 12
   on the plan and K_fp = 0.5 (R5); the quintic plan q_init -> q_end over 8.25 s, the shortest inside
   the joints' velocity limits (R6), then hold, with the lift 0.3 m above its lower stop (P3);
-  Lambda = 1e-4 as printed (E5).
+  Lambda = 1e-4 as printed (E5; the "A = 40" reading is paper_tuned); the reaching law acts on the
+  rotational axes at the tool's lever (docs/readings.md 2.1).  Every discrete loop reads the plan
+  sample of the state it reads (docs/figure5.md, Timing).
 duration: 10.0
 time_step: 0.001
 seed: 0
@@ -39,14 +42,18 @@ impedance: {M_d: 1000.0, B_d: 100000.0, K_d: 400000.0}
 sliding_mode:
   Lambda: 0.0001
   reaching_scale: force
-  units: mm              # R1: s in mm/s into the law, the reaching force in N (N mm -> N m on rotations)
+  units: mm              # R1: s in mm/s into the law, the reaching force in N
+  rotation: lever        # on theta_x and theta_a the law acts at a lever: s L is the tool's speed, L rho the moment
+  levers: [11.9, 0.71]   # m: the tool from the luff's axis at home (q4 + q5 + a6), the load's corner from its centre
   laws: {eps: 35.0, alpha1: 0.25, alpha2: 0.5, mu: 0.01, phi: 0.1, k1: 5.0, beta1: 3.0, k2: 5.0, beta2: 2.0,
          power_alpha: 0.5}
 # R3: S on the task coordinates [x, y, z, theta_x, theta_a, sigma] (1 = position): force control along
 # z, the one task direction of the force joints 1, 2, 6 that the force reference F_d of eq. 25 covers
 # (it is a force, with no moment: under force control theta_x and theta_a would have no feedback at
 # all); R5: K_fp = 0.5 is not in the paper (stable for K_fp < 3.5, docs/readings.md); sensor filter
-# 1/(2 pi 50 Hz).
-force: {K_fp: 0.5, mixing: task, task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0],
+# 1/(2 pi 50 Hz).  engage: contact: the force axes are force-controlled only in contact (the place task's
+# supervisor switches them); in free space the wrist force is m (a + g), with nothing to push on, and
+# eq. 25 could only shape the vertical acceleration (`paper_always_force` keeps the earlier reading).
+force: {K_fp: 0.5, mixing: task, task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0], engage: contact,
         selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0], sensor_filter: 0.00318}
 baselines: {omega_n: 10.0}
