@@ -84,9 +84,16 @@ CHANGES = {   # fields whose generic change (x 1.3, flip, next option) would be 
     "plant.actuators.time_constant": lambda v: 0.02,
     "plant.actuators.rate_limit": lambda v: 0.5,
     "place.threshold": lambda v: 3000.0,            # above the touch's first force, which jumps past 260 N at once
+    "reference_timing": lambda v: "one_period_late",
+    "force.engage": lambda v: "always",
+    "sliding_mode.rotation": lambda v: "unit_length",
+    "sliding_mode.levers": lambda v: [2 * x for x in v],
 }
 FLEXIBLE_ONLY = ("plant.boom.damping_ratio", "plant.boom.youngs_modulus", "plant.boom.sizing_extension")
 JOINT_MIXING_ONLY = ("force.selection",)            # the joint selection acts only under joint mixing
+# the force axes' selection and eq. 25's gain act only where force control is engaged: in contact, or
+# throughout with force.engage = always (`paper` touches nothing: docs/readings.md 1.5)
+FORCE_ENGAGED_ONLY = ("force.task_selection", "force.K_fp")
 
 
 def _changed(key, value):
@@ -131,6 +138,8 @@ def test_changing_the_field_changes_the_run(key):
         base = _set(BASE, "plant.boom.model", "flexible")
     if key in JOINT_MIXING_ONLY:
         base = _set(BASE, "force.mixing", "additive")
+    if key in FORCE_ENGAGED_ONLY:
+        base = _set(BASE, "force.engage", "always")
     if key.startswith("place.") and key != "place.enabled":     # inert without the bed
         base = PLACE_BASE
     value = dict(_leaves(base))[key]

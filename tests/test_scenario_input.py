@@ -113,7 +113,8 @@ VARIANTS = {   # the keys each variant changes against its base (besides name an
     "paper_tuned": {"sliding_mode.Lambda"},
     "paper_cubic": {"duration", "trajectory.kind"},
     "paper_si": {"trajectory.plan_duration", "disturbance.sign_form", "sliding_mode.units", "force.mixing",
-                 "force.sensor_filter"},
+                 "force.sensor_filter", "reference_timing", "sliding_mode.rotation", "force.engage"},
+    "paper_always_force": {"force.engage"},
     "paper_si_literal": {"impedance.M_d", "impedance.B_d", "impedance.K_d"},
 }
 BASES = {"paper_si_literal": "paper_si"}

@@ -232,20 +232,33 @@ def _bench(args) -> int:
     return EXIT_OK
 
 
-def _ablation(args) -> int:
-    from heavyarm.diagrams.experiment.ablation import STEPS, run_ablation, write_ablation
+def _in_process_study(args, base: str, runs: int, run, write, done: str, report: str) -> int:
+    """A study run in this process on ``base`` (``--out``, ``--duration``): the folder and the memory
+    checked before the first run, ``run(duration, progress)``, then ``write(data, out)``."""
     from heavyarm.diagrams.experiment.output import check_folder
     from heavyarm.diagrams.experiment.scenario import check_memory, load_scenario
     out = check_folder(args.out, make_parent=True)
-    base = load_scenario("paper_si", overrides=None if args.duration is None else
-                         [("duration", args.duration, "--duration")])
-    check_memory(base, 1, "--duration" if args.duration is not None else "paper_si")
+    scenario = load_scenario(base, overrides=None if args.duration is None else
+                             [("duration", args.duration, "--duration")])
+    check_memory(scenario, runs, "--duration" if args.duration is not None else base)
     progress = Progress()
-    rows = run_ablation(duration=args.duration, progress=progress)
-    progress.say(f"  {len(STEPS)} steps run; writing the ablation ...")
-    write_ablation(rows, out)
-    print(f"wrote {out}/ablation.md")
+    data = run(args.duration, progress)
+    progress.say(f"  {done}; writing the report ...")
+    write(data, out)
+    print(f"wrote {out}/{report}")
     return EXIT_OK
+
+
+def _ablation(args) -> int:
+    from heavyarm.diagrams.experiment.ablation import STEPS, run_ablation, write_ablation
+    return _in_process_study(args, "paper_si", 1, lambda d, p: run_ablation(duration=d, progress=p), write_ablation,
+                             f"{len(STEPS)} steps run", "ablation.md")
+
+
+def _readings(args) -> int:
+    from heavyarm.diagrams.experiment.readings import MACHINES, grid, run_readings, write_readings
+    return _in_process_study(args, "paper", 2, lambda d, p: run_readings(duration=d, progress=p), write_readings,
+                             f"{len(grid())} readings on {len(MACHINES)} machines run", "readings.md")
 
 
 def _diagram(args) -> int:
@@ -386,6 +399,12 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--out", default="reports/ablation", help="output folder: new, or an earlier heavyarm report")
     a.add_argument("--duration", type=float, help="simulate this long instead of 10 s [s]")
     a.set_defaults(func=_ablation)
+    rd = sub.add_parser("readings", help="every claim of the paper under every reading of Lambda, the selection and "
+                        "the law's units, nominal and with a payload error; writes reports/readings/",
+                        epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    rd.add_argument("--out", default="reports/readings", help="output folder: new, or an earlier heavyarm report")
+    rd.add_argument("--duration", type=float, help="simulate this long instead of 10 s [s]")
+    rd.set_defaults(func=_readings)
     b = sub.add_parser("bench", help="real-time factors against the all-C++ anchor; writes reports/benchmark.*")
     b.add_argument("--repeat", type=int, default=3, help=f"{REPEAT_RANGE[0]} to {REPEAT_RANGE[1]} (default 3)")
     b.add_argument("--out", default="reports")

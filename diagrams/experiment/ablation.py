@@ -4,7 +4,7 @@ Starts from the project's first reading (``paper_si``: the sliding-mode law in S
 the position loop, the selection on joints, the literal sign(qdot), no sensor filter, the 8 s plan)
 and applies one interpretation at a time, cumulatively, until the faithful ``paper`` reading (the
 earlier paper reading of issues 11-19 on the way, then the timing fix and the readings T2, T3 of
-issue 20); then two sensitivity rows on top of it (Lambda = 40, K_fp = 0).  Every controller runs at every step on
+issue 20); then two sensitivity rows on top of it (Lambda = 40; force control along z always).  Every controller runs at every step on
 the same plant, plan, disturbance and seed.
 """
 from __future__ import annotations
@@ -38,8 +38,8 @@ STEPS = (
      {"sliding_mode.rotation": "lever"}),
     ("paper with Lambda = 40 (paper_tuned, the A = 40 reading)", "T1",
      {"sliding_mode.Lambda": 40.0}),
-    ("paper with K_fp = 0 (no force feedback in eq. 25)", "R5",
-     {"sliding_mode.Lambda": 1e-4, "force.K_fp": 0.0}),
+    ("paper with z force-controlled also in free space (paper_always_force, the earlier selection)", "T2",
+     {"sliding_mode.Lambda": 1e-4, "force.engage": "always"}),
 )
 
 

@@ -381,7 +381,9 @@ def _chattering_claim(metrics: dict) -> tuple[list[str], str]:
     """The row and the sentence of the chattering claim: IPSMC against power and sign, on the actuators'
     total variation (TV) and high-frequency share (HF)."""
     ours = metrics["ipsmc"]
-    others = [o for o in ("power", "sign") if o in metrics and metrics[o].success]
+    ran = [o for o in ("power", "sign") if o in metrics]
+    others = [o for o in ran if metrics[o].success]
+    lost = [o for o in ran if not metrics[o].success]     # a diverged law is no smoother
     if not ours.success:
         return ([CHATTER_CLAIM, "-", "-", "not reproduced (the run diverged)"],
                 f"- Chattering: the paper claims {CHATTER_CLAIM}; the ipsmc run diverged ({ours.message}).")
@@ -389,16 +391,21 @@ def _chattering_claim(metrics: dict) -> tuple[list[str], str]:
         return ([CHATTER_CLAIM, "-", "-", f"not evaluated (the run is shorter than {AFTER:g} s)"],
                 f"- Chattering: the paper claims {CHATTER_CLAIM}; the run is shorter than {AFTER:g} s, so this "
                 "claim is not evaluated.")
-    if not others:
+    if not ran:
         return ([CHATTER_CLAIM, "-", "-", "not evaluated (needs the power and sign runs)"],
                 f"- Chattering: the paper claims {CHATTER_CLAIM}; neither power nor sign ran, so it is not evaluated.")
+    if not others:
+        return ([CHATTER_CLAIM, f"TV {_tv(ours) / 1e3:.4g} kN/s", " and ".join(lost) + " diverged",
+                 "agrees (the other laws diverged)"],
+                f"- Chattering: the paper claims {CHATTER_CLAIM}; {' and '.join(lost)} diverged, ipsmc did not. "
+                "Verdict: agrees (the other laws diverged).")
     names = ["ipsmc"] + others
     tv = {n: _tv(metrics[n]) for n in names}
     hf = {n: metrics[n].chattering_index for n in names}
     lower_tv = [o for o in others if tv["ipsmc"] < tv[o]]
     lower_hf = [o for o in others if hf["ipsmc"] < hf[o]]
     if len(lower_tv) == len(others) and len(lower_hf) == len(others):
-        verdict = "agrees"
+        verdict = "agrees" + (f" ({', '.join(lost)} diverged)" if lost else "")
     elif not lower_tv and not lower_hf:
         verdict = "does not agree"
     else:
@@ -466,10 +473,12 @@ def claims_table(metrics: dict, floor: float = ERROR_FLOOR) -> tuple[list[list[s
         if better is not None:
             for other in ("sign", "power"):
                 m = metrics.get(other)
-                if m is None or not m.tracking_after_4s[ax]:
+                if m is None:
                     continue
-                if not m.success:
+                if not m.success:       # also one that diverged before the claim's window
                     cmp.append((f"{other} diverged", "met"))
+                    continue
+                if not m.tracking_after_4s[ax]:
                     continue
                 cmp.append(_versus(late.rms, m.tracking_after_4s[ax].rms, other, better, floor))
         status = {s for _, s in cmp}

@@ -66,8 +66,8 @@ class SlidingMode:
     laws: ReachingLawParams = field(default_factory=ReachingLawParams)
     rotation: str = "lever"         # the reaching law on theta_x, theta_a: "lever" (acting at ``levers``) or
                                     # "unit_length" (at one unit length, 1 mm or 1 m: the earlier reading)
-    levers: list[float] = field(default_factory=lambda: [11.9, 0.71])   # m: the tool from the luff's axis at
-                                    # home (q4 + q5 + a6), the load's corner from its centre (unit_scales)
+    levers: list[float] = field(default_factory=lambda: [11.9, 0.1])   # m: the tool from the luff's axis at
+                                    # home (q4 + q5 + a6); the yaw's, bounded by the 1 ms loop (unit_scales)
 
     def rotation_levers(self):
         """The levers that ``systems.sliding_mode.unit_scales`` takes (None: the unit-length reading)."""

@@ -1,8 +1,9 @@
 """Equal-budget gain tuning with Optuna on the Dask cluster (issue 14 item 4).
 
 Every controller gets the same number of trials over its own gains (``GAINS``: Lambda and the reaching
-law for the sliding-mode laws, omega_n for computed torque, omega_n and the impedance for the impedance
-baseline), the first trial being the base scenario's gains, so the tuned gains are never worse on the
+law for the sliding-mode laws, and the structural options that decide their outcome, ``STRUCTURE``:
+where force control along z applies, W and the units of the law's numbers; omega_n for computed torque,
+omega_n and the impedance for the impedance baseline), the first trial being the base scenario's gains, so the tuned gains are never worse on the
 training conditions than the ones it started from.  One stated objective for every controller, per
 run (lower is better):
 
@@ -33,7 +34,12 @@ from heavyarm.diagrams.experiment.sweep import (SPEC_BYTES, _number, run_id, run
 from heavyarm.diagrams.experiment.sweep_report import nested, rms_norm
 
 LAW = ("sliding_mode.Lambda", "sliding_mode.laws.eps", "force.K_fp")
-# Search space per controller: key -> (low, high, log scale).  Wide around the paper's values.
+# The structural options that decide the hybrid laws' outcome (issue 20): where force control along z
+# applies, W, and the unit reading of the law's numbers; searched as categories beside the gains.
+STRUCTURE = {"force.engage": ("contact", "always"), "sliding_mode.reaching_scale": ("force", "inertia"),
+             "sliding_mode.units": ("mm", "si")}
+# Search space per controller: key -> (low, high, log scale), or a tuple of words (a category).
+# Wide around the paper's values.
 GAINS = {
     "ipsmc": {"sliding_mode.Lambda": (1e-5, 100.0, True), "sliding_mode.laws.eps": (1.0, 1000.0, True),
               "sliding_mode.laws.k1": (0.5, 50.0, True), "sliding_mode.laws.k2": (0.5, 50.0, True),
@@ -47,6 +53,8 @@ GAINS = {
     "impedance": {"baselines.omega_n": (1.0, 100.0, True), "impedance.M_d": (100.0, 1e4, True),
                   "impedance.B_d": (1e4, 1e6, True), "impedance.K_d": (1e4, 4e6, True)},
 }
+for _law in ("ipsmc", "power", "sign"):
+    GAINS[_law].update(STRUCTURE)
 TOP_KEYS = ("name", "description", "base", "controllers", "trials", "training", "held_out", "duration", "batch",
             "seed", "objective", "gains")
 OBJECTIVE = {"chattering_weight": 0.01, "saturation_weight": 0.1, "divergence_penalty": 10.0}
@@ -103,8 +111,15 @@ def tune_spec_from_raw(raw, where: str) -> TuneSpec:
             raise ScenarioError(f"{where}: gains.{c}: must be one of the controllers, mapping keys to "
                                 "{low, high, log}")
         for key, r in space.items():
+            if isinstance(r, dict) and set(r) == {"choices"}:
+                ch = r["choices"]
+                if not isinstance(ch, list) or not ch or not all(isinstance(x, str) for x in ch):
+                    raise ScenarioError(f"{where}: gains.{c}.{key} = {r!r}: choices must be a list of words")
+                gains[c][key] = tuple(ch)
+                continue
             if not isinstance(r, dict) or set(r) - {"low", "high", "log"} or not {"low", "high"} <= set(r):
-                raise ScenarioError(f"{where}: gains.{c}.{key} = {r!r}: must be {{low: L, high: H, log: true|false}}")
+                raise ScenarioError(f"{where}: gains.{c}.{key} = {r!r}: must be {{low: L, high: H, log: true|false}} "
+                                    "or {choices: [word, ...]}")
             lo = _number(where, f"gains.{c}.{key}.low", r["low"])
             hi = _number(where, f"gains.{c}.{key}.high", r["high"])
             log = r.get("log", False)
@@ -120,10 +135,12 @@ def tune_spec_from_raw(raw, where: str) -> TuneSpec:
                     int(seed), str(raw.get("description", "")), where)
     # Every corner of every search space on every condition is a valid scenario (checked before any run).
     for c in controllers:
+        n = max(len(corners(v)) for v in gains[c].values())
         for cond in spec.training + spec.held_out:
-            for corner in (0, 1):
-                scenario_of(spec, cond, {k: v[corner] for k, v in gains[c].items()}, f"{where}: gains.{c} at "
-                            f"{'low' if corner == 0 else 'high'} ends on condition {cond}")
+            for corner in range(n):
+                scenario_of(spec, cond, {k: corners(v)[min(corner, len(corners(v)) - 1)] for k, v in gains[c].items()},
+                            f"{where}: gains.{c} at {('low ends', 'high ends')[corner] if corner < 2 else f'choice {corner + 1}'}"
+                            f" on condition {cond}")
     return spec
 
 
@@ -149,15 +166,33 @@ def run_cost(row: dict, objective: dict) -> float:
             + objective["saturation_weight"] * (row.get("m.saturation_share") or 0.0))
 
 
+def is_choice(space) -> bool:
+    """True for a categorical entry of a search space (a tuple of words), False for (low, high, log)."""
+    return all(isinstance(x, str) for x in space)
+
+
+def suggest(trial, key: str, space):
+    """One value of ``key`` from an Optuna trial: a category or a float in [low, high]."""
+    if is_choice(space):
+        return trial.suggest_categorical(key, list(space))
+    lo, hi, log = space
+    return trial.suggest_float(key, lo, hi, log=log)
+
+
+def corners(space) -> tuple:
+    """The values that bound ``space``: every category, or low and high."""
+    return tuple(space) if is_choice(space) else space[:2]
+
+
 def base_gains(spec: TuneSpec, controller: str) -> dict:
-    """The base scenario's values of the controller's gains."""
+    """The base scenario's values of the controller's gains (and structural options)."""
     s = scenario_of(spec, {}, {})
     out = {}
-    for key in spec.gains[controller]:
+    for key, space in spec.gains[controller].items():
         node = s
         for p in key.split("."):
             node = getattr(node, p)
-        out[key] = float(node)
+        out[key] = str(node) if is_choice(space) else float(node)
     return out
 
 
@@ -200,7 +235,7 @@ def tune(spec: TuneSpec, workers: int | None = None, scheduler: str | None = Non
             done = 0
             while done < spec.trials:
                 asked = [study.ask() for _ in range(min(batch, spec.trials - done))]
-                sets = [{k: t.suggest_float(k, lo, hi, log=log) for k, (lo, hi, log) in space.items()} for t in asked]
+                sets = [{k: suggest(t, k, v) for k, v in space.items()} for t in asked]
                 rows = _evaluate(client, spec, c, sets, spec.training)
                 for trial, gains, rs in zip(asked, sets, rows):
                     value = sum(run_cost(r, spec.objective) for r in rs) / len(rs)
@@ -299,7 +334,11 @@ def write_tune_report(spec: TuneSpec, result: dict, out) -> Path:
         for c, r in ranked:
             lines += [f"### {c}", "", "| gain | base | tuned | searched |", "|---|---:|---:|---|"]
             for k, v in r["tuned_gains"].items():
-                lo, hi, log = spec.gains[c][k]
+                space = spec.gains[c][k]
+                if is_choice(space):
+                    lines.append(f"| `{k}` | {r['base_gains'][k]} | {v} | {' or '.join(space)} |")
+                    continue
+                lo, hi, log = space
                 lines.append(f"| `{k}` | {_g(r['base_gains'][k])} | {_g(v)} | [{lo:g}, {hi:g}]"
                              f"{' log' if log else ''} |")
             lines.append("")

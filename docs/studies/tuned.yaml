@@ -1,10 +1,14 @@
 # Equal-budget tuning of every controller, then the held-out comparison:
-# `heavyarm tune docs/studies/tuned.yaml --out reports/tuned` (5 x 20 x 2 + 5 x 2 x 2 = 220 runs of 10 s).
+# `heavyarm tune docs/studies/tuned.yaml --out reports/tuned` (5 x 20 x 2 + 5 x 2 x 5 = 250 runs of 10 s).
 # A small budget, sized for the 2-core machine the committed study ran on: raise `trials` for a real one.
 name: tuned
 description: >-
-  Every controller tuned with the same 20 trials (the first is the paper's gains) on the nominal machine
-  and on one 50 % heavier with heavier links, then run held out on two machines tuning never saw.
+  Every controller tuned with the same 20 trials (the first is the paper's gains; the hybrid laws also
+  search the structural options: where force control along z applies, W and the units of the law's
+  numbers) on the nominal machine and on one 50 % heavier with heavier links, then run held out on five
+  machines tuning never saw: two rigid ones with other payloads, friction and disturbances, and three
+  with what an ideal rigid machine does not have: the hydraulic lag and rate limit (20 ms, 5 limits/s),
+  the flexible boom, and a 2 ms measurement delay on every sensor.
 base: paper
 controllers: [ipsmc, power, sign, computed_torque, impedance]
 duration: 10.0
@@ -17,3 +21,6 @@ training:
 held_out:
   - {plant.payload_weight: 5000.0, plant.f_v: 100.0, plant.f_s: 100.0}
   - {plant.payload_weight: 3000.0, plant.link_mass_scale: 0.9, disturbance.scale: 2.0}
+  - {plant.actuators.time_constant: 0.02, plant.actuators.rate_limit: 5.0}
+  - {plant.boom.model: flexible}
+  - {plant.sensors.delay_steps: 2}

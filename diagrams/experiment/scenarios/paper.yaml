@@ -44,7 +44,9 @@ sliding_mode:
   reaching_scale: force
   units: mm              # R1: s in mm/s into the law, the reaching force in N
   rotation: lever        # on theta_x and theta_a the law acts at a lever: s L is the tool's speed, L rho the moment
-  levers: [11.9, 0.71]   # m: the tool from the luff's axis at home (q4 + q5 + a6), the load's corner from its centre
+  levers: [11.9, 0.1]    # m: theta_x at the tool's distance from the luff's axis at home (q4 + q5 + a6); theta_a at
+                         # 0.1 m, bounded by the 1 ms loop: from 0.3 m on the yaw's sampled loop limit-cycles
+                         # (docs/readings.md 2.1)
   laws: {eps: 35.0, alpha1: 0.25, alpha2: 0.5, mu: 0.01, phi: 0.1, k1: 5.0, beta1: 3.0, k2: 5.0, beta2: 2.0,
          power_alpha: 0.5}
 # R3: S on the task coordinates [x, y, z, theta_x, theta_a, sigma] (1 = position): force control along
