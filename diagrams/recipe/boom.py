@@ -18,16 +18,20 @@ axis, ``q45 = q4 + q5`` the flange's):
   8 .. q4 + 7.5 m.  bend4 at stage 1's mouth (fixed in stage 1): stage 2's exposed length up to the
   flange.  Each sits at the root of its piece (the telescope's pads clamp the inner tube there), with
   the stiffness that gives that piece's Euler-Bernoulli share of the deflection at the tool under a
-  load there, k = 3 E I d^2 / (d^3 - (d - l)^3), d the lever from the hinge to the tool.
+  load there, k = 3 E I r^2 / (d^3 - (d - l)^3), d the lever from the piece's root to the tool and r
+  the hinge's (the same but retracted, where stage 1's mouth is inside the base boom).
 
 The exposed lengths change with the extension while a RevoluteSpring's stiffness is one number per
-run (a context parameter).  ``BoomConfig.sizing_extension`` says where the springs are sized: by
-default at full extension, where the paper sees the boom vibrate (section 4: after 4 s, "when the
-extension of the two-stage telescopic arm ... begins to exceed half of the measuring range"), so a run that extends the boom is right where the vibration is and
-too soft when retracted (first frequency 11 % under the beam estimate there, 8 % at half stroke;
-the table in docs/flexible_boom.md).
+run (a context parameter).  ``BoomConfig.sizing_extension`` says where a run's springs are sized: by
+default at full extension, where the paper plan ends and holds and where the paper sees the boom
+vibrate (section 4: after 4 s, "when the extension of the two-stage telescopic arm ... begins to
+exceed half of the measuring range"), so a run that extends the boom is right where the vibration is
+and too soft towards the retracted end (first frequency 10 % under the beam's retracted, 7 % at half
+stroke; the table in docs/flexible_boom.md).  A run at another fixed extension sets it there.
 ``size_springs`` re-sizes them in a context for another extension (the first mode then matches at
-that extension; what the frequency checks use).
+that extension within 3 %; what the checks use).  The second mode is coarse however they are sized
+(38 % under the beam's retracted, 21 % over at full extension): the inner stages are rigid bodies,
+docs/flexible_boom.md.
 """
 
 import math
@@ -101,10 +105,13 @@ def hinge_stiffness(q, boom: BoomConfig) -> dict:
     EI = {name: boom.youngs_modulus * second_moment(*section) for name, section in SECTIONS.items()}
     k = {name: EI["base"] / (b - a) for name, (a, b) in zip(HINGES[:2], BASE_HALVES)}
     mouth0, mouth1, tool = BASE_BOOM_SPAN[1], q[3] + STAGE1_LENGTH, q[3] + q[4] + A6
-    for name, section, a, b in (("bend3", "stage1", mouth0, max(mouth0, mouth1)),
-                                ("bend4", "stage2", max(mouth0, mouth1), q[3] + q[4])):
+    # hinge, its tube, where the hinge is, and the piece it stands for (a .. b: from where the tube
+    # leaves the outermost tube to its end).  Retracted, stage 1's mouth (bend4) is inside the base boom
+    # and stage 2 comes out at the base boom's mouth: the hinge is 0.08 m behind its piece.
+    for name, section, at, a, b in (("bend3", "stage1", mouth0, mouth0, max(mouth0, mouth1)),
+                                    ("bend4", "stage2", mouth1, max(mouth0, mouth1), q[3] + q[4])):
         d, l = tool - a, max(b - a, MIN_EXPOSED)
-        k[name] = 3 * EI[section] * d ** 2 / (d ** 3 - (d - l) ** 3)
+        k[name] = 3 * EI[section] * (tool - at) ** 2 / (d ** 3 - (d - l) ** 3)
     return k
 
 
@@ -238,7 +245,8 @@ def holding_actuation(plant: MultibodyPlant, context) -> np.ndarray:
 
 def size_springs(plant: MultibodyPlant, context, q, boom: BoomConfig) -> None:
     """Re-sizes the springs in ``context`` for the telescope at ``q``, and the dampers so that the
-    first bending mode there has ``boom.damping_ratio`` (what the checks at each extension use)."""
+    first bending mode there has ``boom.damping_ratio`` (what the checks at each extension use).
+    ``plant``: a continuous one (``bending_modes``)."""
     k = hinge_stiffness(q, boom)
     springs = _springs(plant)
     for spring in springs:
