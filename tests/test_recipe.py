@@ -411,3 +411,19 @@ def test_the_kept_plan_check_is_the_machines_own():
     T = PAPER.trajectory.plan_duration
     slow = plan_check(load_scenario("paper", overrides={"trajectory.plan_duration": 2 * T, "duration": 2 * T + 1}))
     assert slow["velocity_ratio"][3] == pytest.approx(again["velocity_ratio"][3] / 2, rel=1e-4)   # sampled peak
+
+
+def test_the_plan_hold_is_the_first_order_hold_through_its_samples():
+    """``parts.first_order_hold`` (a linear B-spline, 1 MB for a 10 s plan where a PiecewisePolynomial
+    takes 114 MB, which a sweep's worker kept per run) is Drake's FirstOrderHold: exact at the knots and
+    linear between them, to rounding."""
+    from pydrake.trajectories import PiecewisePolynomial
+    rng = np.random.default_rng(3)
+    times, rows = np.arange(50) * 1e-3, rng.normal(size=(5, 50))
+    a, b = parts.first_order_hold(times, rows), PiecewisePolynomial.FirstOrderHold(times, rows)
+    for t in np.concatenate([times, rng.uniform(0, times[-1], 200)]):
+        assert np.allclose(a.value(t), b.value(t), rtol=0, atol=1e-14)
+    k = 17
+    assert np.array_equal(a.value(times[k])[:, 0], rows[:, k])
+    mid = 0.5 * (times[k] + times[k + 1])
+    assert np.allclose(a.value(mid)[:, 0], 0.5 * (rows[:, k] + rows[:, k + 1]), atol=1e-15)

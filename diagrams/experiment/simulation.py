@@ -89,6 +89,10 @@ def watch_period(dt: float) -> float:
     return max(1, int(round(MONITOR_PERIOD / dt))) * dt
 
 
+def _finished():
+    return EventStatus.Succeeded()
+
+
 def _watch(period: float):
     """A LeafSystem whose periodic publish event (every ``period``, from t = 0) returns
     ``watch.check()``: the run's ``_Monitor`` on the simulator's root context, set by ``simulate``.
@@ -139,6 +143,11 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     except RuntimeError as exc:         # a non-finite state reached a Drake call before the monitor saw it
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         monitor.reason = f"the simulation failed ({first[:160]}) at t = {ctx.get_time():.3f} s"
+    finally:
+        # the watch (owned by the C++ diagram) held the monitor and the context, which keep the Simulator
+        # and so the diagram alive: a cycle through C++ that Python's collector cannot see, which kept
+        # every run's diagram, logs and plan copies in memory (20-40 MB a run; a sweep's workers paused)
+        watch.check = _finished
     wall = time.perf_counter() - start
     t_end = ctx.get_time()
     if progress is not None:

@@ -14,7 +14,8 @@ import numpy as np
 from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.primitives import (Adder, Demultiplexer, DiscreteTimeDelay, LinearSystem, LogVectorOutput, MatrixGain,
                                         Multiplexer, Saturation, SymbolicVectorSystem, TrajectorySource)
-from pydrake.trajectories import PiecewisePolynomial
+from pydrake.math import BsplineBasis
+from pydrake.trajectories import BsplineTrajectory, PiecewisePolynomial
 
 from heavyarm.diagrams.recipe import boom
 from heavyarm.diagrams.recipe.boom import BoomConfig
@@ -178,8 +179,19 @@ def plan_trajectory(plan, duration: float, dt: float, payload_mass: float, key=N
     slot = "ahead" if ahead else "trajectory"
     if getattr(entry, slot, None) is None:
         times, rows = (entry.times[:-1], entry.rows[:, 1:]) if ahead else (entry.times, entry.rows)
-        setattr(entry, slot, PiecewisePolynomial.FirstOrderHold(times, rows))
+        setattr(entry, slot, first_order_hold(times, rows))
     return getattr(entry, slot), entry.rows
+
+
+def first_order_hold(times, rows):
+    """The first-order hold through the samples ``rows`` (m x n) at ``times`` (n) as a linear B-spline:
+    the same interpolant as PiecewisePolynomial.FirstOrderHold (exact at the knots, linear between), in
+    one matrix of control points (1 MB for a 10 s plan at 1 ms) where the piecewise polynomial holds a
+    Polynomial object per entry and segment (114 MB).  Each TrajectorySource clones its trajectory, and
+    a diagram with Python LeafSystems is not freed by pydrake (Drake issue 22515), so the clone's size is
+    what a run leaves behind in a long-lived process such as a sweep's worker."""
+    knots = np.concatenate([times[:1], times, times[-1:]])
+    return BsplineTrajectory(BsplineBasis(2, knots), [rows[:, k:k + 1] for k in range(rows.shape[1])])
 
 
 def _plan_ports(builder, trajectory, name: str) -> dict:
