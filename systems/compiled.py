@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from heavyarm.systems.kinematics import A0, A4, A6, D2, Q_HOME
+from heavyarm.systems.geometry import A0, A4, A6, D2, Q_HOME
 
 LAW_IDS = {"ipsmc": 0, "power": 1, "sign": 2, "linear": 3}
 _Q4H, _Q5H = float(Q_HOME[3]), float(Q_HOME[4])
