@@ -4,7 +4,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from heavyarm.diagrams.recipe.plant import make_model_plant, make_plant
+from heavyarm.diagrams.recipe.machine import make_plant
+from heavyarm.diagrams.recipe.plant import make_model_plant
 from heavyarm.systems import trajectory
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.kinematics import Q_HOME

@@ -12,7 +12,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import LogVectorOutput
 
-from heavyarm.diagrams.recipe.plant import make_model_plant, make_plant
+from heavyarm.diagrams.recipe.machine import make_plant
+from heavyarm.diagrams.recipe.plant import make_model_plant
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems import trajectory
 from heavyarm.systems.dynamics import ArmModel

@@ -197,7 +197,7 @@ def test_supervisor_without_contact_lifts_off_on_time():
 def test_the_plan_touches_the_bed_at_its_touch_time():
     """The place plan's lowest foot, posed by Drake's plant at the planned joints, meets the bed's
     surface at t_touch, and x, y and the tool yaw do not move during the descent."""
-    from heavyarm.diagrams.recipe.plant import make_plant
+    from heavyarm.diagrams.recipe.machine import make_plant
     s = load_scenario("place")
     plan = place_plan(s)
     _, plant, _ = make_plant(bed=s.place.bed)

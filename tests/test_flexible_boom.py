@@ -18,6 +18,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid, trapezoid
 
 from conftest import ROOT
+from heavyarm.diagrams.recipe.machine import make_flexible_plant
 from heavyarm.systems.kinematics import A6, JOINT_NAMES, Q_HOME, Q_LOWER, Q_UPPER
 
 G = 9.81
@@ -87,7 +88,7 @@ def rayleigh_frequency(q, plane):
 
 @pytest.fixture(scope="module")
 def flexible():
-    from heavyarm.diagrams.recipe.boom import BoomConfig, make_flexible_plant
+    from heavyarm.diagrams.recipe.boom import BoomConfig
     _, plant, _ = make_flexible_plant(time_step=0.0, boom=BoomConfig())
     return plant
 
@@ -207,7 +208,7 @@ def test_measured_state_and_actuated_forces_in_a_diagram():
     from pydrake.systems.primitives import ConstantVectorSource
 
     from heavyarm.diagrams.recipe import boom as B
-    builder, plant, _ = B.make_flexible_plant(DiagramBuilder(), time_step=0.0)
+    builder, plant, _ = make_flexible_plant(DiagramBuilder(), time_step=0.0)
     measured = B.add_measured_state(builder, plant)
     builder.ExportOutput(measured, "measured_state")
     tau = np.array([0.0, 1e4, 0.0, 0.0, 0.0, 0.0])
@@ -225,7 +226,7 @@ def test_measured_state_and_actuated_forces_in_a_diagram():
 
 def test_rigid_default_is_unchanged():
     from heavyarm.diagrams.recipe import boom as B
-    from heavyarm.diagrams.recipe.plant import make_plant
+    from heavyarm.diagrams.recipe.machine import make_plant
     sys.path.insert(0, str(ROOT / "urdf"))
     import generate_urdf as gen
     assert (ROOT / "urdf" / "heavy_long_arm.urdf").read_text() == gen.main(path=None)
@@ -242,7 +243,7 @@ def test_a_run_from_the_static_equilibrium_does_not_drop():
     from pydrake.systems.analysis import Simulator
 
     from heavyarm.diagrams.recipe import boom as B
-    builder, plant, _ = B.make_flexible_plant(time_step=1e-3, boom=B.BoomConfig())
+    builder, plant, _ = make_flexible_plant(time_step=1e-3, boom=B.BoomConfig())
     diagram = builder.Build()
     ctx = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(ctx)
@@ -263,7 +264,7 @@ def test_the_discrete_plant_settles_back_to_the_equilibrium(sizing):
     from pydrake.systems.analysis import Simulator
 
     from heavyarm.diagrams.recipe import boom as B
-    builder, plant, _ = B.make_flexible_plant(time_step=1e-3, boom=B.BoomConfig(sizing_extension=sizing))
+    builder, plant, _ = make_flexible_plant(time_step=1e-3, boom=B.BoomConfig(sizing_extension=sizing))
     diagram = builder.Build()
     ctx = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(ctx)
@@ -302,7 +303,7 @@ def test_boom_config_rejects_bad_values(key, value):
 def table():
     """The rows of docs/flexible_boom.md: the model with its springs sized at each extension, and with
     the default ones (sized at full extension), against the estimates."""
-    from heavyarm.diagrams.recipe.boom import BoomConfig, bending_modes, make_flexible_plant
+    from heavyarm.diagrams.recipe.boom import BoomConfig, bending_modes
     plant = make_flexible_plant(time_step=0.0, boom=BoomConfig())[1]
     lines = ["| extension (q4, q5 [m]) | quantity | estimate | model, sized there | ratio | model, default springs | ratio |",
              "|---|---|---|---|---|---|---|"]

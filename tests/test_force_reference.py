@@ -4,7 +4,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import ConstantVectorSource
 
-from heavyarm.diagrams.recipe.plant import make_model_plant, make_plant
+from heavyarm.diagrams.recipe.machine import make_plant
+from heavyarm.diagrams.recipe.plant import make_model_plant
 from heavyarm.systems.force import expected_payload_force, force_law
 from heavyarm.systems.kinematics import Q_HOME
 from heavyarm.systems.sensors import ForceSensor

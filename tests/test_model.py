@@ -68,7 +68,7 @@ def test_plant_default_is_home_and_limits_are_table1(model_plant):
 
 
 def test_discrete_and_continuous_plants():
-    from heavyarm.diagrams.recipe.plant import make_plant
+    from heavyarm.diagrams.recipe.machine import make_plant
     for dt in (1e-3, 0.0):
         _, plant, _ = make_plant(time_step=dt)
         assert plant.time_step() == dt and plant.num_actuators() == 6

@@ -1,4 +1,5 @@
-"""The figure-5 recipe: the plant and the blocks of the paper's figure 5, wired once.
+"""The figure-5 recipe: the plant and the blocks of the paper's figure 5, wired once (``figure5.build``).
 
-Imports only ``heavyarm.systems`` and Drake; the experiment room builds on it, never the reverse.
+Imports only ``heavyarm.systems`` and Drake; the scenario, run, report and study rooms build on it.
+Inside, imports point down: figure5 -> place -> parts -> machine -> bed, boom -> plant (arm beside).
 """

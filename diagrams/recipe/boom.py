@@ -141,21 +141,6 @@ def _add_springs(plant, model, k: dict, beta: float):
         joint.set_default_damping(beta * k_joint)
 
 
-def make_flexible_plant(builder=None, time_step: float | None = None, payload_mass: float | None = None,
-                        boom: BoomConfig | None = None):
-    """``plant.make_plant`` with the flexible boom (``boom.model`` is taken as "flexible").
-
-    Returns (builder, plant, scene_graph); the plant is finalized.  Its state is Drake's [positions,
-    velocities] in tree order (the bending joints sit between q3 and q4 and between q4 and q5): use
-    ``actuated_state_selector`` or ``add_measured_state`` for what the controllers measure.
-    """
-    from dataclasses import replace
-
-    from heavyarm.diagrams.recipe.plant import DEFAULT_TIME_STEP, make_plant
-    boom = replace(boom or BoomConfig(), model="flexible")
-    return make_plant(builder, DEFAULT_TIME_STEP if time_step is None else time_step, payload_mass, boom=boom)
-
-
 def actuated_state_selector(plant: MultibodyPlant) -> np.ndarray:
     """S (12 x num_multibody_states): [q; v] of the six actuated joints (JOINT_NAMES order) = S x.
 

@@ -15,9 +15,11 @@ from types import SimpleNamespace
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from heavyarm.diagrams.recipe import bed, parts
+from heavyarm.diagrams.recipe import parts, place as contact
 from heavyarm.diagrams.recipe.arm import effort_limits
+from heavyarm.diagrams.recipe.bed import touch_lift
 from heavyarm.systems import trajectory
+from heavyarm.systems.contact import SupervisorParams
 from heavyarm.systems.dynamics import ArmModel
 from heavyarm.systems.kinematics import JOINT_IS_PRISMATIC, JOINT_NAMES
 from heavyarm.systems.sliding_mode import TASK_MIXING, SlidingModeController
@@ -48,7 +50,7 @@ SIGNALS = {   # name -> (columns, units): what every diagram logs, every control
                        JOINT_UNITS + tuple(f"{u}/s" for u in JOINT_UNITS)),
     "plant_state": (None, None),        # the flexible plant's whole state (its own order; parts.actuated_indices)
     "x_tool": (("x", "y", "z"), ("m",) * 3),   # the true tool point of a flexible boom (simulation)
-    # the place task (issue 13; recipe.bed.add_contact_logs): the bed's true normal force on the load, the
+    # the place task (issue 13; recipe.place.add_contact_logs): the bed's true normal force on the load, the
     # compensated wrist sensor's estimate of it, the set point, the deepest penetration, the supervisor's phase
     "contact": (("F_true", "F_est", "F_set", "penetration", "phase"), ("N", "N", "N", "m", "1")),
     "F_contact": (("x", "y", "z"), ("N",) * 3),   # the bed's whole force on the load, world frame
@@ -86,7 +88,6 @@ def shift_ahead(signals: dict, names) -> dict:
 def place_plan(s) -> trajectory.PlacePlan:
     """The place task's plan (``systems.trajectory.PlacePlan``): approach to ``trajectory.q_end`` above
     the bed, the lift's descent and creep to ``place.depth`` below the touch, hold, lift-off."""
-    from heavyarm.diagrams.recipe.bed import touch_lift
     p = s.place
     return trajectory.PlacePlan(tuple(s.trajectory.q_init), tuple(s.trajectory.q_end), s.trajectory.plan_duration,
                                 p.descend_duration, touch_lift(s.trajectory.q_end, p.bed), p.creep_height,
@@ -102,7 +103,6 @@ def plan_end(s) -> float:
 
 def supervisor_params(s):
     """The place supervisor's settings (``systems.contact.SupervisorParams``) from the scenario."""
-    from heavyarm.systems.contact import SupervisorParams
     p = s.place
     return SupervisorParams(s.trajectory.plan_duration, p.lift_time, p.threshold, p.debounce, p.force, p.ramp_time,
                             tuple(s.force.task_selection))
@@ -191,12 +191,73 @@ def position_law(s, controller: str, compiled: bool = True, friction: bool = Fal
     return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w, **fric)
 
 
+def _add_force_sensing(builder, s, controller, arm, state, loop_plan, law, delays, signals, measure_force, fused):
+    """The measured force the force loop compares with eq. 25's reference: on the place task the wrist F/T
+    sensor compensated with the believed load, the supervisor and the contact logs (``recipe.place``),
+    else the force sensor at the payload weld.  Adds the logged signals to ``signals``.
+
+    Returns (F_ref, F_e, supervisor): eq. 25's reference and measured force, and the place supervisor
+    (None off the place task); F_ref and F_e are None when nothing is measured.
+    """
+    dt, sensors, plant = s.time_step, s.plant.sensors, arm.plant
+    F_ref = F_e = supervisor = None     # eq. 25's reference and measured force, as the force loop sees them
+    if s.place.enabled:                 # the wrist F/T sensor compensated with the believed load; the supervisor
+        wrist = contact.add_wrist_sensor(builder, plant, arm.state, s.controller_model.payload_mass,
+                                         s.force.sensor_filter, dt, sensors.force_noise, sensors.delay_steps,
+                                         s.duration, [s.seed, 2], delays)
+        supervisor = contact.add_supervisor(builder, supervisor_params(s), dt, wrist.F_comp)
+        logs = contact.add_contact_logs(builder, plant, arm.state, wrist.F_comp, supervisor)
+        signals.update(F_e=wrist.F_e, contact=logs.contact, F_contact=logs.F_contact)
+        F_ref, F_e = supervisor.F_d, wrist.F_comp      # eq. 25 on the contact force: F_d = [0, 0, -F_set]
+    elif measure_force or controller != "computed_torque":
+        F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, arm.state, s.force.sensor_filter, dt,
+                                                      sensors.force_noise, sensors.delay_steps, s.duration,
+                                                      [s.seed, 2], delays,
+                                                      host=law if fused and state is arm.state else None)
+        F_ref = loop_plan.F_d
+    return F_ref, F_e, supervisor
+
+
+def _add_control(builder, s, controller, law, state, plan, loop_plan, F_ref, F_e, supervisor, signals):
+    """The controller's command tau_cmd (before the friction compensation): computed torque on the joint
+    plan, or the impedance filter (eqs. 12-13), the force loop (eq. 25) and the position loop (eqs.
+    14-24) mixed by eq. 26; with the place supervisor wired to the reference it switches.  Adds the
+    logged x_d, xdot_d and s to ``signals``."""
+    dt, belief, place = s.time_step, s.controller_model, s.place if s.place.enabled else None
+    if controller == "computed_torque":
+        tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
+        if supervisor is not None:      # (the supervisor never switches this controller)
+            contact.connect_supervisor(builder, supervisor, state, plan.x_r)
+    else:
+        x_d = parts.add_impedance(builder, s.impedance, dt, loop_plan, F_e, F_I=F_ref)
+        if supervisor is not None:
+            contact.connect_supervisor(builder, supervisor, state, x_d.x_d)
+            if controller in HYBRID:    # the selection switches back: z resumes position control from where it is
+                x_d = SimpleNamespace(**{**vars(x_d),
+                                         "x_d": contact.add_reference_offset(builder, supervisor, x_d.x_d)})
+        F_f = parts.add_force_loop(builder, s.force.K_fp, F_ref, F_e) if controller in HYBRID else None
+        task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
+        # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
+        # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
+        carried = None if not task_mixing else loop_plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
+        position = parts.add_position_loop(builder, law, x_d, state, F_f, carried,
+                                           S=supervisor.S if (supervisor is not None and task_mixing) else None)
+        if task_mixing:                 # eq. 26 in task space, inside the position loop's update
+            tau_cmd = position.tau
+        elif F_f is not None:           # eq. 26 on joints (the earlier readings)
+            tau_cmd = parts.add_mixer(builder, s.force.selection, s.force.mixing, position.tau_p, position.tau_f)
+        else:
+            tau_cmd = position.tau_p
+        signals.update(x_d=x_d.x_d, xdot_d=x_d.xdot_d, s=position.s)
+    return tau_cmd
+
+
 def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True, fused: bool = True,
           separate_loggers: bool = False) -> Station:
     """Figure 5 for ``controller`` on scenario ``s``.
 
     Args:
-        s: the scenario (``heavyarm.diagrams.experiment.scenario.Scenario``): ``s.plant`` is what is
+        s: the scenario (``heavyarm.diagrams.scenario.Scenario``): ``s.plant`` is what is
             simulated, ``s.controller_model`` what every controller believes.
         controller: one of ``CONTROLLERS``.
         meshcat: a Meshcat instance to visualise in, or None.
@@ -239,45 +300,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     if controller != "computed_torque":   # eqs. 14-24, with what a fused update takes in (fused=True)
         F_f_joint = controller in HYBRID and s.force.mixing not in TASK_MIXING
         law = position_law(s, controller, compiled=fused, friction=fused and not F_f_joint)
-    F_ref = F_e = supervisor = None     # eq. 25's reference and measured force, as the force loop sees them
-    if place is not None:               # the wrist F/T sensor compensated with the believed load; the supervisor
-        wrist = bed.add_wrist_sensor(builder, plant, arm.state, belief.payload_mass, s.force.sensor_filter, dt,
-                                     sensors.force_noise, sensors.delay_steps, s.duration, [s.seed, 2], delays)
-        supervisor = bed.add_supervisor(builder, supervisor_params(s), dt, wrist.F_comp)
-        logs = bed.add_contact_logs(builder, plant, arm.state, wrist.F_comp, supervisor)
-        signals.update(F_e=wrist.F_e, contact=logs.contact, F_contact=logs.F_contact)
-        F_ref, F_e = supervisor.F_d, wrist.F_comp      # eq. 25 on the contact force: F_d = [0, 0, -F_set]
-    elif measure_force or controller != "computed_torque":
-        F_e = signals["F_e"] = parts.add_force_sensor(builder, plant, arm.state, s.force.sensor_filter, dt,
-                                                      sensors.force_noise, sensors.delay_steps, s.duration,
-                                                      [s.seed, 2], delays,
-                                                      host=law if fused and state is arm.state else None)
-        F_ref = loop_plan.F_d
-
-    if controller == "computed_torque":
-        tau_cmd = parts.add_computed_torque(builder, parts.model_plant(belief), s.baselines.omega_n, state, plan)
-        if supervisor is not None:      # (the supervisor never switches this controller)
-            bed.connect_supervisor(builder, supervisor, state, plan.x_r)
-    else:
-        x_d = parts.add_impedance(builder, s.impedance, dt, loop_plan, F_e, F_I=F_ref)
-        if supervisor is not None:
-            bed.connect_supervisor(builder, supervisor, state, x_d.x_d)
-            if controller in HYBRID:    # the selection switches back: z resumes position control from where it is
-                x_d = SimpleNamespace(**{**vars(x_d), "x_d": bed.add_reference_offset(builder, supervisor, x_d.x_d)})
-        F_f = parts.add_force_loop(builder, s.force.K_fp, F_ref, F_e) if controller in HYBRID else None
-        task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
-        # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
-        # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
-        carried = None if not task_mixing else loop_plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
-        position = parts.add_position_loop(builder, law, x_d, state, F_f, carried,
-                                           S=supervisor.S if (supervisor is not None and task_mixing) else None)
-        if task_mixing:                 # eq. 26 in task space, inside the position loop's update
-            tau_cmd = position.tau
-        elif F_f is not None:           # eq. 26 on joints (the earlier readings)
-            tau_cmd = parts.add_mixer(builder, s.force.selection, s.force.mixing, position.tau_p, position.tau_f)
-        else:
-            tau_cmd = position.tau_p
-        signals.update(x_d=x_d.x_d, xdot_d=x_d.xdot_d, s=position.s)
+    F_ref, F_e, supervisor = _add_force_sensing(builder, s, controller, arm, state, loop_plan, law, delays, signals,
+                                                measure_force, fused)
+    tau_cmd = _add_control(builder, s, controller, law, state, plan, loop_plan, F_ref, F_e, supervisor, signals)
     if law is None or law.friction is None:     # else the law's update has added it
         tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)

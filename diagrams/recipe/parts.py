@@ -18,7 +18,8 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from heavyarm.diagrams.recipe import boom
 from heavyarm.diagrams.recipe.boom import BoomConfig
-from heavyarm.diagrams.recipe.plant import ArmBody, make_model_plant, make_plant
+from heavyarm.diagrams.recipe.machine import make_plant
+from heavyarm.diagrams.recipe.plant import ArmBody, make_model_plant
 from heavyarm.systems import trajectory
 from heavyarm.systems.actuators import ActuatorDynamics
 from heavyarm.systems.disturbances import DisturbanceParams, DisturbanceSource, JointFriction, symbolic_disturbance

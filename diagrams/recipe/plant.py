@@ -1,4 +1,6 @@
-"""Plant construction: the arm of ``urdf/heavy_long_arm.urdf`` and its payload in a DiagramBuilder."""
+"""The arm of ``urdf/heavy_long_arm.urdf`` and its payload: what it is made of (``ArmBody``), its URDF, and
+the arm in a MultibodyPlant (``add_arm``; ``make_model_plant``, a controller's model).  The simulated
+machine, with its boom and the bed, is ``machine.make_plant``."""
 
 import re
 from dataclasses import dataclass, field
@@ -7,8 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.multibody.plant import MultibodyPlant
 
 from heavyarm.systems.kinematics import JOINT_NAMES, Q_HOME
 
@@ -107,37 +108,6 @@ def add_arm(plant: MultibodyPlant, payload_mass: float | None = None, link_scale
     for name, q0 in zip(JOINT_NAMES, Q_HOME):
         plant.GetJointByName(name, model).set_default_positions([q0])
     return model
-
-
-def make_plant(builder: DiagramBuilder | None = None, time_step: float = DEFAULT_TIME_STEP,
-               payload_mass: float | None = None, link_scales=None, boom=None, bed=None):
-    """Adds the arm and its payload to ``builder`` (a new one when None).
-
-    ``time_step`` > 0 gives a discrete plant (SAP solver), 0 a continuous one.  ``payload_mass`` [kg]
-    is the simulated payload (None: the URDF's 407.7 kg, 4000 N); ``link_scales`` multiplies each
-    moving link's mass and inertia (MOVING_LINKS order; rigid arm only).  ``boom``: a
-    ``boom.BoomConfig``; None or model "rigid" is the rigid arm, "flexible" adds the bending hinges
-    (the plant's state then has ``boom.num_extra_states`` more entries).  ``bed``: a
-    ``bed.BedConfig``: the truck bed on the world and the load's feet, in compliant point contact.
-    Returns (builder, plant, scene_graph); the plant is finalized.
-    """
-    builder = builder or DiagramBuilder()
-    config = MultibodyPlantConfig(time_step=time_step)
-    if time_step > 0:
-        config.discrete_contact_approximation = "sap"
-    plant, scene_graph = AddMultibodyPlant(config, builder)
-    if boom is not None and boom.model != "rigid":
-        from heavyarm.diagrams.recipe.boom import add_flexible_arm   # boom.py builds on this module
-        if link_scales is not None and any(k != 1.0 for k in link_scales):
-            raise ValueError("link mass scales are not implemented for the flexible boom")
-        add_flexible_arm(plant, payload_mass, boom)
-    else:
-        add_arm(plant, payload_mass, link_scales)
-    if bed is not None:
-        from heavyarm.diagrams.recipe.bed import add_bed
-        add_bed(plant, bed)
-    plant.Finalize()
-    return builder, plant, scene_graph
 
 
 def make_model_plant(payload_mass: float | None = None, link_scales=None) -> MultibodyPlant:
