@@ -80,7 +80,7 @@ def short_results():
 
 
 def test_playback_html_renders_from_file(browser, short_results, tmp_path):
-    from heavyarm.diagrams.experiment.playback import write_static_html
+    from heavyarm.diagrams.report.playback import write_static_html
     _, results = short_results
     path = tmp_path / "playback.html"
     size = write_static_html(results, path)
@@ -93,7 +93,7 @@ def test_playback_html_renders_from_file(browser, short_results, tmp_path):
 
 
 def test_report_html_images_and_playback_link(browser, short_results, tmp_path):
-    from heavyarm.diagrams.experiment.report import write_report
+    from heavyarm.diagrams.report.compare import write_report
     s, results = short_results
     out = tmp_path / "rep"
     write_report(results, s, out)
@@ -147,7 +147,7 @@ def test_playback_shows_the_logged_contact_force_and_the_bed(browser, short_resu
     """The static recording of a contact run: the bed beside each arm, and an arrow per run that is hidden
     before the load touches, and in contact is visible with its shaft |F_contact| / NEWTONS_PER_METER long
     and pointing along F_contact; on screen the green appears only with the force."""
-    from heavyarm.diagrams.experiment.playback import ARROW_BESIDE, NEWTONS_PER_METER, write_static_html
+    from heavyarm.diagrams.report.playback import ARROW_BESIDE, NEWTONS_PER_METER, write_static_html
     from synthetic_contact import Bed, add_contact
     _, results = short_results
     import dataclasses

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from heavyarm.diagrams.cli.main import build_parser, controller_list, UsageError
-from heavyarm.diagrams.experiment import output
-from heavyarm.diagrams.experiment.output import MARKER, TMP_TAG, OutputError
+from heavyarm.diagrams import output
+from heavyarm.diagrams.output import MARKER, TMP_TAG, OutputError
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = ["--controllers", "ipsmc", "--duration", "0.3"]
@@ -254,7 +254,7 @@ def test_an_error_while_writing_removes_the_temporary_and_keeps_the_old(tmp_path
 
 def test_report_writer_crash_mid_write_keeps_the_old_report(tmp_path, monkeypatch):
     from heavyarm.diagrams import load_scenario, simulate
-    from heavyarm.diagrams.experiment import report
+    from heavyarm.diagrams.report import compare as report
     s = load_scenario("paper", overrides={"duration": 0.05})
     results = {"ipsmc": simulate(s, "ipsmc")}
     report.write_report(results, s, tmp_path / "r")

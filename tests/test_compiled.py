@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from heavyarm.diagrams.experiment.scenario import load_scenario
+from heavyarm.diagrams.scenario import load_scenario
 from heavyarm.diagrams.recipe.parts import model_plant
 from heavyarm.systems import compiled as cc
 from heavyarm.systems import kinematics as kin
@@ -192,7 +192,7 @@ def test_the_fused_sensor_keeps_noise_and_the_joint_mixing():
 
 def test_runs_on_two_processes_equal_the_runs_one_by_one():
     """``simulate_many`` on a forked worker gives every controller's result exactly as ``simulate``."""
-    from heavyarm.diagrams.experiment.simulation import simulate, simulate_many
+    from heavyarm.diagrams.run.simulation import simulate, simulate_many
     s = dataclasses.replace(PAPER, duration=0.3)
     names = ["ipsmc", "computed_torque", "impedance"]
     seen = []
@@ -208,8 +208,8 @@ def test_runs_on_two_processes_equal_the_runs_one_by_one():
 def test_the_benchmark_rewrites_its_own_files_and_keeps_foreign_ones(tmp_path):
     """benchmark.json carries the generator mark as a JSON string: a second benchmark into the same
     folder replaces both files; a foreign benchmark.json is refused and left alone."""
-    from heavyarm.diagrams.experiment.bench import check_benchmark_folder, write_benchmark
-    from heavyarm.diagrams.experiment.output import OutputError
+    from heavyarm.diagrams.studies.bench import check_benchmark_folder, write_benchmark
+    from heavyarm.diagrams.output import OutputError
     r = {"date": "d", "scenario": "paper", "duration_s": 1.0, "repeat": 1, "anchor": "a", "controllers": {},
          "machine": {"cpu": "c", "cores": 2, "platform": "p", "python": "3", "drake": "1", "numpy": "2"}}
     write_benchmark(r, tmp_path)
@@ -230,7 +230,7 @@ def test_the_fused_place_diagram_equals_the_separate_blocks_through_the_contact_
     position selection, or switched a step late, would differ by the contact force's hundreds of N).
     The forces measured on the bed are the penetration times the bed's stiffness: a state equal to
     1e-9 m moves them by 4 k x 1e-9 m = 0.02 N, their tolerance."""
-    from heavyarm.diagrams.experiment.scenario import load_scenario
+    from heavyarm.diagrams.scenario import load_scenario
     base = load_scenario("place")
     s = load_scenario("place", overrides={"trajectory.q_init": list(base.trajectory.q_end),
                                           "trajectory.plan_duration": 0.5, "place.descend_duration": 1.0,

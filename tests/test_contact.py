@@ -291,7 +291,7 @@ def test_position_control_alone_presses_what_its_stiffness_gives():
     ({"place.creep_speed": 0.0}, "place.creep_speed"),                    # out of its range
 ])
 def test_a_bad_place_scenario_is_one_line_naming_the_key(over, key):
-    from heavyarm.diagrams.experiment.scenario import ScenarioError
+    from heavyarm.diagrams.scenario import ScenarioError
     with pytest.raises(ScenarioError) as err:
         load_scenario("place", overrides=over)
     message = str(err.value)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from heavyarm.diagrams.experiment import contact_metrics as cm
+from heavyarm.diagrams.run import contact_metrics as cm
 
 DT = 1e-3
 TAU = 0.2
@@ -86,7 +86,7 @@ def test_xy_drift_of_a_circle_is_its_diameter():
 def synthetic_place(F_true, xy_rate=0.0, bias=0.0, ramp_down=0.0):
     """A RunResult of a place run built from known signals: approach 0-1 s, descend 1-2 s, ramp 2-3 s,
     hold 3-6 s, lift-off 6-7 s; tau a 10 Hz sine of amplitude 100 on one actuator during contact."""
-    from heavyarm.diagrams.experiment.result import RunResult
+    from heavyarm.diagrams.run.result import RunResult
     t = np.arange(0.0, 7.0, DT)
     phase = np.select([t < 1, t < 2, t < 3, t < 6], [0, 1, 2, 3], 4).astype(float)
     F_set = np.where(phase == 2, F_SET * (t - 2.0), np.where(phase == 3, F_SET, 0.0))

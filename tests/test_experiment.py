@@ -9,8 +9,9 @@ import pytest
 
 from conftest import ROOT
 from heavyarm.diagrams import load_scenario, simulate
-from heavyarm.diagrams.experiment.report import compare, recompute_metrics
-from heavyarm.diagrams.experiment.scenario import SCENARIO_DIR
+from heavyarm.diagrams.report.compare import compare
+from heavyarm.diagrams.report.series import recompute_metrics
+from heavyarm.diagrams.scenario import SCENARIO_DIR
 
 PAPER = load_scenario("paper")
 
@@ -106,7 +107,7 @@ def test_the_run_is_watched_every_10_ms_of_simulated_time(monkeypatch):
     a second than there are 1 ms periods (a check counted in steps, as a Simulator monitor would
     count them, drifts off the 10 ms grid: 6.008 s instead of 6.000 s at 6 s); a diverging run stops
     at the check that sees it, on that grid, with its logs ending there."""
-    from heavyarm.diagrams.experiment import simulation
+    from heavyarm.diagrams.run import simulation
     seen = []
     check = simulation._Monitor.check
 

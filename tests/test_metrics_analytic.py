@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from heavyarm.diagrams.experiment.metrics import HF_CUTOFF, high_frequency_share, improvement, total_variation_rate
+from heavyarm.diagrams.run.metrics import HF_CUTOFF, high_frequency_share, improvement, total_variation_rate
 
 DT = 1e-3
 T = np.arange(0.0, 2.0, DT)          # 2000 samples, 2 s: whole periods of 1, 5 and 10 Hz
@@ -29,7 +29,7 @@ def test_high_frequency_share_of_a_ramp_is_zero():
 def test_dominant_frequency_and_settling_time_on_analytic_signals():
     """A 2.5 Hz sine's spectral peak is at 2.5 Hz; 0.05 exp(-t / 0.2) leaves the 1 cm band at
     t = 0.2 ln 5 = 0.3219 s."""
-    from heavyarm.diagrams.experiment.metrics import dominant_frequency, settling_time
+    from heavyarm.diagrams.run.metrics import dominant_frequency, settling_time
     t = np.arange(0.0, 4.0, DT)
     assert dominant_frequency(0.01 * np.sin(2 * np.pi * 2.5 * t), DT) == pytest.approx(2.5, abs=0.25)
     assert settling_time(0.05 * np.exp(-t / 0.2), t) == pytest.approx(0.2 * np.log(5.0), abs=2 * DT)

@@ -6,8 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from heavyarm.diagrams.experiment import contact_metrics as cm
-from heavyarm.diagrams.experiment import place_report, report
+from heavyarm.diagrams.run import contact_metrics as cm
+from heavyarm.diagrams.report import place as place_report
+from heavyarm.diagrams.report import compare as report, series
 from synthetic_contact import F_SET, PHASE_STARTS, TAU, add_contact
 
 
@@ -82,7 +83,7 @@ def test_the_place_report_has_the_force_sections_and_not_the_paper_claims(place_
 def test_contact_metrics_json_is_recomputed_from_the_saved_series(place_folder):
     stored = json.loads((place_folder / place_report.METRICS_FILE).read_text())
     for name, d in stored.items():
-        r = report.load_series(place_folder / f"series_{name}.npz")
+        r = series.load_series(place_folder / f"series_{name}.npz")
         assert cm.contact_metrics(r).to_dict() == d
         (t, name, detail) = r.events[0]             # the events survive the series file
         assert t == pytest.approx(PHASE_STARTS[1], abs=1e-3) and (name, detail) == ("contact", "F_est 212 N > threshold 200 N")
@@ -111,7 +112,7 @@ def test_the_terminal_summary_lists_the_force_metrics(place_runs):
 def test_the_contact_arrow_points_along_the_force_and_scales_with_it():
     """R_WA takes the arrow's +z to F / |F| (a proper rotation), the shaft is |F| / NEWTONS_PER_METER, and
     a force below the threshold draws nothing."""
-    from heavyarm.diagrams.experiment.playback import ARROW_THRESHOLD, NEWTONS_PER_METER, contact_arrow_frames
+    from heavyarm.diagrams.report.playback import ARROW_THRESHOLD, NEWTONS_PER_METER, contact_arrow_frames
     F = np.array([[0.0, 0.0, 2000.0], [300.0, -400.0, 1200.0], [0.0, 0.0, 0.5 * ARROW_THRESHOLD], [-5.0, 0.0, 0.0]])
     R, L, visible = contact_arrow_frames(F)
     assert list(visible) == [True, True, False, True]

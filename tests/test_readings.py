@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from heavyarm.diagrams import load_scenario, simulate
-from heavyarm.diagrams.experiment.ablation import STEPS
+from heavyarm.diagrams.studies.ablation import STEPS
 from heavyarm.systems.sliding_mode import unit_scales
 
 

@@ -268,7 +268,7 @@ def test_the_diagram_command_draws_the_named_blocks_and_keeps_foreign_files(tmp_
     import shutil
     import subprocess
     import sys
-    from heavyarm.diagrams.experiment.diagram import diagram_graphviz
+    from heavyarm.diagrams.report.diagram import diagram_graphviz
     dot = diagram_graphviz(dataclasses.replace(PAPER, duration=0.1), "ipsmc")
     for name in ("plan", "force_sensor", "impedance", "force_loop", "position_loop", "saturation",
                  "disturbance_and_friction", "plant"):
@@ -398,7 +398,7 @@ def test_the_kept_plan_check_is_the_machines_own():
     """``simulation.plan_check`` is computed once per plan and machine: a heavier machine on the same
     plan needs more effort on the luff (a cache keyed on the plan alone would return the lighter
     machine's ratios), and the result handed out is a copy (a caller changing it changes no later run)."""
-    from heavyarm.diagrams.experiment.simulation import plan_check
+    from heavyarm.diagrams.run.simulation import plan_check
     light = plan_check(PAPER)
     light["messages"].append("changed by a caller")
     again = plan_check(PAPER)

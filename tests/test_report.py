@@ -4,8 +4,9 @@ import re
 
 import pytest
 
-from heavyarm.diagrams.experiment import playback, report
-from heavyarm.diagrams.experiment.metrics import Chattering, ErrorStats, Metrics
+from heavyarm.diagrams.report import playback
+from heavyarm.diagrams.report import claims, compare, figures, series, text as report_text
+from heavyarm.diagrams.run.metrics import Chattering, ErrorStats, Metrics
 from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
 
 MM = 1e-3
@@ -29,7 +30,7 @@ def test_claims_agree_when_the_numbers_do():
     m = {"ipsmc": metrics({"x": 5.0, "y": 20.0, "z": 3.0}, tv=1e4, hf=0.01),
          "power": metrics({"x": 10.0, "y": 40.0, "z": 3.0}, tv=3e4, hf=0.05),
          "sign": metrics({"x": 10.0, "y": 40.0, "z": 3.0}, tv=1e6, hf=0.3)}
-    rows, words = report.claims_table(m)
+    rows, words = claims.claims_table(m)
     assert row(rows, "X error")[3] == "agrees" and "+50.0 % vs sign" in row(rows, "X error")[2]
     assert row(rows, "Y error")[3] == "agrees"
     assert row(rows, "Z error")[3] == "agrees"            # 4.5 mm max within 1 cm
@@ -41,39 +42,39 @@ def test_claims_disagree_when_the_numbers_do():
     m = {"ipsmc": metrics({"x": 5.0, "y": 20.0, "z": 8.0}, tv=5e4, hf=0.1),   # Z max 12 mm > 1 cm
          "power": metrics({"x": 5.1, "y": 20.4, "z": 3.0}, tv=3e4, hf=0.05),  # only 2 % better than power
          "sign": metrics({"x": 10.0, "y": 40.0, "z": 3.0}, tv=1e6, hf=0.3)}
-    rows, _ = report.claims_table(m)
+    rows, _ = claims.claims_table(m)
     for claim in ("X error", "Y error", "Z error"):
         assert row(rows, claim)[3] == "does not agree", claim
     assert "+2.0 % vs power" in row(rows, "Y error")[2]
     chat = row(rows, "IPSMC weakens")[3]
     assert chat.startswith("partly") and "lower TV than sign" in chat and "lower HF share than sign" in chat
     m["ipsmc"] = metrics({"x": 5.0, "y": 20.0, "z": 3.0}, tv=2e6, hf=0.5)
-    assert row(report.claims_table(m)[0], "IPSMC weakens")[3] == "does not agree"
+    assert row(claims.claims_table(m)[0], "IPSMC weakens")[3] == "does not agree"
 
 
 def test_no_percentage_when_both_errors_are_below_the_floor():
-    floor_mm = 1e3 * report.ERROR_FLOOR
+    floor_mm = 1e3 * claims.ERROR_FLOOR
     m = {"ipsmc": metrics({"x": 0.2 * floor_mm, "y": 20.0, "z": 3.0}),
          "power": metrics({"x": 0.5 * floor_mm, "y": 20.0 + 0.3 * floor_mm, "z": 3.0}),
          "sign": metrics({"x": 0.9 * floor_mm, "y": 40.0, "z": 3.0})}
-    rows, words = report.claims_table(m)
+    rows, words = claims.claims_table(m)
     x = row(rows, "X error")
     assert "%" not in x[2] and f"both below {floor_mm:g} mm vs sign" in x[2] and "vs power" in x[2]
     assert x[3] == f"within the bound; the improvement is not resolved (both below {floor_mm:g} mm)"
     assert "agrees" not in x[3]
     # a near-zero baseline against a resolvable error: no percentage either, and not better
     m["power"] = metrics({"x": 0.5 * floor_mm, "y": 0.5 * floor_mm, "z": 3.0})
-    y = row(report.claims_table(m)[0], "Y error")
+    y = row(claims.claims_table(m)[0], "Y error")
     assert "power below" in y[2] and "% vs power" not in y[2] and y[3] == "does not agree"
 
 
 def test_claims_not_evaluated_for_short_runs_and_reported_for_diverged_ones():
     m = {c: metrics({"x": 1.0, "y": 1.0, "z": 1.0}, duration=3.0) for c in ("ipsmc", "power", "sign")}
-    rows, words = report.claims_table(m)
+    rows, words = claims.claims_table(m)
     assert len(rows) == 4 and all(r[3].startswith("not evaluated") for r in rows)
     assert all("agree" not in r[3] for r in rows)
     m["ipsmc"] = metrics({"x": 1.0, "y": 1.0, "z": 1.0}, success=False)
-    assert all(r[3].startswith("not reproduced") for r in report.claims_table(m)[0])
+    assert all(r[3].startswith("not reproduced") for r in claims.claims_table(m)[0])
 
 
 def test_every_controller_has_its_own_colour_and_its_arm_is_painted_in_it():
@@ -119,7 +120,7 @@ def short_report(tmp_path_factory):
     s = load_scenario("paper")
     results = {c: simulate(s, c, duration=0.3) for c in ("ipsmc", "power")}
     out = tmp_path_factory.mktemp("r") / "reports" / "paper"
-    report.write_report(results, s, out)
+    compare.write_report(results, s, out)
     return s, results, out
 
 
@@ -146,7 +147,7 @@ def test_write_report_writes_every_figure_and_section(short_report):
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == md.count("](figures/") and "<strong>ipsmc</strong>" in html
     assert f"background:{playback.color_of('ipsmc')}" in html                  # the legend's colour swatches
-    assert report.recompute_metrics(out) == __import__("json").loads((out / "metrics.json").read_text())
+    assert series.recompute_metrics(out) == __import__("json").loads((out / "metrics.json").read_text())
 
 
 def test_the_ablation_table_is_included_when_it_exists_beside_the_report(short_report, tmp_path):
@@ -157,7 +158,7 @@ def test_the_ablation_table_is_included_when_it_exists_beside_the_report(short_r
     folder = tmp_path / "reports" / "ablation"
     folder.mkdir(parents=True)
     (folder / "ablation.json").write_text(json.dumps([{"label": "step one", "reading": "R1", "runs": m}]))
-    lines = report._ablation_md(tmp_path / "reports" / "paper")
+    lines = report_text._ablation_md(tmp_path / "reports" / "paper")
     text = "\n".join(lines)
     assert "[ablation/ablation.md](../ablation/ablation.md)" in text
     assert "| step one | R1 | 1.6 / 30 | 1.6 / 30 | 1.6 / 30 |" in text
@@ -170,8 +171,8 @@ def test_actuator_units_follow_the_joints():
 
 
 def test_docs_are_linked_relative_to_a_report_inside_the_checkout(tmp_path):
-    assert report._doc(report.ROOT / "reports" / "paper", "readings.md") == "[docs/readings.md](../../docs/readings.md)"
-    assert report._doc(tmp_path / "rep", "errata.md") == "`docs/errata.md`"
+    assert report_text._doc(report_text.ROOT / "reports" / "paper", "readings.md") == "[docs/readings.md](../../docs/readings.md)"
+    assert report_text._doc(tmp_path / "rep", "errata.md") == "`docs/errata.md`"
 
 
 def test_figures_drawn_on_two_processes_are_those_of_one(short_report, tmp_path, monkeypatch):
@@ -180,7 +181,7 @@ def test_figures_drawn_on_two_processes_are_those_of_one(short_report, tmp_path,
     share drawn twice, or one left out, or a caption list of one process's share only, would show)."""
     import matplotlib.pyplot as plt
     s, results, _ = short_report
-    one = report._figures(results, s, tmp_path / "one", workers=1)
+    one = figures._figures(results, s, tmp_path / "one", workers=1)
     built = []
     subplots = plt.subplots
 
@@ -188,7 +189,7 @@ def test_figures_drawn_on_two_processes_are_those_of_one(short_report, tmp_path,
         built.append(1)
         return subplots(*a, **k)
     monkeypatch.setattr(plt, "subplots", counting)
-    two = report._figures(results, s, tmp_path / "two", workers=2)
+    two = figures._figures(results, s, tmp_path / "two", workers=2)
     assert two == one
     drawn = [n for n, _ in one if n.startswith("fig")]
     assert len(built) == (len(drawn) + 1) // 2          # this process's share: every other figure from the first

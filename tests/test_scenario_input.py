@@ -11,15 +11,15 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from heavyarm.diagrams.experiment import scenario as S
-from heavyarm.diagrams.experiment.scenario import (BOUNDS, SCENARIO_DIR, Scenario, ScenarioError, check_memory,
-                                                   dump_scenario, load_scenario, loads_scenario, parse_set, parse_yaml)
+from heavyarm.diagrams.scenario import bounds, files, loading
+from heavyarm.diagrams.scenario import (BOUNDS, SCENARIO_DIR, Scenario, ScenarioError, check_memory, dump_scenario, load_scenario, loads_scenario, parse_set)
+from heavyarm.diagrams.scenario.files import parse_yaml
 
 PAPER = load_scenario("paper")
 
 
 def flat(s: Scenario) -> dict:
-    return dict(S._walk(s))
+    return dict(bounds._walk(s))
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -99,7 +99,7 @@ def test_a_name_is_a_package_scenario_and_a_path_needs_a_separator_or_suffix(tmp
     monkeypatch.chdir(tmp_path)
     (tmp_path / "paper").write_text("not: [valid")      # a stray file must not shadow the scenario
     assert load_scenario("paper") == PAPER
-    assert S.is_path("./paper") and S.is_path("x.yml") and S.is_path("a/b") and not S.is_path("paper")
+    assert files.is_path("./paper") and files.is_path("x.yml") and files.is_path("a/b") and not files.is_path("paper")
     with pytest.raises(ScenarioError, match=r"^\./paper|^paper: not valid YAML"):
         load_scenario("./paper")
     with pytest.raises(ScenarioError, match="no such scenario"):
@@ -125,7 +125,7 @@ def test_variants_are_overrides_of_paper(name):
     raw = yaml.safe_load((SCENARIO_DIR / f"{name}.yaml").read_text())
     base = load_scenario(BASES.get(name, "paper"))
     assert raw["base"] == BASES.get(name, "paper")
-    leaves = {k for k, _ in S._walk(load_scenario(name))}
+    leaves = {k for k, _ in bounds._walk(load_scenario(name))}
     written = set()
 
     def collect(d, prefix=""):
@@ -184,7 +184,7 @@ def test_dump_reloads_as_the_same_scenario():
 # ---------------------------------------------------------------------------------------------------------
 # Bounds
 
-NUMBERS = sorted(k for k, v in S._walk(Scenario()) if isinstance(v, (int, float)) and not isinstance(v, bool))
+NUMBERS = sorted(k for k, v in bounds._walk(Scenario()) if isinstance(v, (int, float)) and not isinstance(v, bool))
 
 
 def test_every_number_has_a_stated_range():
@@ -215,17 +215,17 @@ def test_memory_estimate_refuses_what_does_not_fit():
     with pytest.raises(ScenarioError) as e:
         check_memory(big, 5, "paper.yaml", available=16 * 10**9)
     msg = str(e.value)
-    assert "duration = 3600 s at time_step = 1e-05 s" in msg and f"({S.LOGGED_SIGNALS} signals x 8 bytes x 5 runs" in msg
-    assert f"{S.log_estimate(big, 5)[1] / 1e9:.3g} GB" in msg
+    assert "duration = 3600 s at time_step = 1e-05 s" in msg and f"({bounds.LOGGED_SIGNALS} signals x 8 bytes x 5 runs" in msg
+    assert f"{bounds.log_estimate(big, 5)[1] / 1e9:.3g} GB" in msg
     check_memory(PAPER, 5, "paper.yaml", available=16 * 10**9)   # the paper fits in a laptop
 
 
 def test_the_signal_count_bounds_what_a_run_logs():
-    from heavyarm.diagrams.experiment.simulation import simulate
+    from heavyarm.diagrams.run.simulation import simulate
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     for c in CONTROLLERS:
         r = simulate(PAPER, c, duration=0.004)
-        assert 1 + sum(v.shape[1] for v in r.signals.values()) <= S.LOGGED_SIGNALS, c
+        assert 1 + sum(v.shape[1] for v in r.signals.values()) <= bounds.LOGGED_SIGNALS, c
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -273,7 +273,7 @@ def _check_outcome(load):
         msg = str(exc)
         assert msg and "\n" not in msg and len(msg) < 1000, msg
         return None
-    S.validate(s)   # a scenario that loads validates, and reloads as itself from its dump
+    bounds.validate(s)   # a scenario that loads validates, and reloads as itself from its dump
     assert loads_scenario(dump_scenario(s)) == s
     return s
 
@@ -281,7 +281,7 @@ def _check_outcome(load):
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.tuples(KEYS, st.one_of(VALUES, st.just(_DELETE))), min_size=1, max_size=4))
 def test_mutated_yaml_loads_or_fails_in_one_line(mutations):
-    raw = S._deepcopy(VALID)
+    raw = loading._deepcopy(VALID)
     for path, value in mutations:
         _mutate(raw, path, value)
     text = yaml.safe_dump(raw, allow_unicode=True)

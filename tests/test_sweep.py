@@ -12,12 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, load_scenario
-from heavyarm.diagrams.experiment.simulation import simulate
-from heavyarm.diagrams.experiment.sweep import (RESULTS, Run, conditions, flatten, load_spec, plan_runs,
-                                                prepare_folder, read_rows, run_id, run_row, run_sweep,
-                                                spec_from_raw, start_client)
-from heavyarm.diagrams.experiment.sweep_report import reproduce_yaml, write_sweep_report
+from heavyarm.diagrams.scenario import ScenarioError, dump_scenario, load_scenario
+from heavyarm.diagrams.run.simulation import simulate
+from heavyarm.diagrams.studies.sweep import (RESULTS, Run, conditions, flatten, load_spec, plan_runs, prepare_folder, read_rows, run_id, run_row, run_sweep, spec_from_raw, start_client)
+from heavyarm.diagrams.report.sweep import reproduce_yaml, write_sweep_report
 
 VOLATILE = ("wall_time", "sim_wall_time", "worker_pid")     # columns that differ between identical runs
 
@@ -109,7 +107,7 @@ def test_run_id_is_the_content_hash_of_what_runs():
     # The reproduction file of a row names the same scenario, so `heavyarm run FILE` is the same run.
     row = {"id": r.id, "controller": r.controller, "seed": r.seed, "overrides": json.dumps(r.overrides),
            "message": "finished"}
-    from heavyarm.diagrams.experiment.scenario import loads_scenario
+    from heavyarm.diagrams.scenario import loads_scenario
     assert run_id(dump_scenario(loads_scenario(reproduce_yaml("paper", row, 0.05))), r.controller) == r.id
 
 
@@ -227,7 +225,7 @@ def test_cli_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path):
 # Tuning
 
 def test_tune_gives_every_controller_the_same_budget_and_writes_loadable_gains(client, tmp_path):
-    from heavyarm.diagrams.experiment.tune import base_gains, run_cost, tune, tune_spec_from_raw, write_tune_report
+    from heavyarm.diagrams.studies.tune import base_gains, run_cost, tune, tune_spec_from_raw, write_tune_report
     spec = tune_spec_from_raw({"name": "t", "base": "paper", "controllers": ["sign", "computed_torque"],
                                "duration": 0.1, "trials": 3, "seed": 2,
                                "training": [{"plant.payload_weight": 4000.0}, {"plant.payload_weight": 6000.0}],
@@ -292,7 +290,7 @@ def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
     speed-up the median of each round's ratio (a speed-up inverted, taken from the wrong pair, or from
     one round only, would not match), and each worker's warm-up is timed apart from the sweep."""
     import statistics
-    from heavyarm.diagrams.experiment.bench import _sweep_md, sweep_throughput
+    from heavyarm.diagrams.studies.bench import _sweep_md, sweep_throughput
     s = sweep_throughput(n_runs=2, duration=0.05, rounds=2)
     w, rounds = s["workers"], s["rounds"]
     assert set(w) == {1, 2} and len(rounds) == 2 and all(w[n]["wall"] > 0 and w[n]["warm"] > 0 for n in w)
@@ -313,7 +311,7 @@ def test_tune_report_says_when_no_trial_of_a_controller_kept_its_training_runs()
     """A controller whose every trial failed a training run is named as having no tuned best; one
     with a single clean trial is not (a count of failures instead of trials, or "any" for "every",
     would name the wrong one)."""
-    from heavyarm.diagrams.experiment.tune import failure_summary
+    from heavyarm.diagrams.studies.tune import failure_summary
     trials = [{"controller": "ipsmc", "failed_runs": 1}, {"controller": "ipsmc", "failed_runs": 2},
               {"controller": "impedance", "failed_runs": 1}, {"controller": "impedance", "failed_runs": 0}]
     text = "\n".join(failure_summary(trials, 2))

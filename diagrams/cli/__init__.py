@@ -1,2 +1,2 @@
-"""The ``heavyarm`` command line (the outermost room: it imports the experiment, nothing imports it)."""
+"""The ``heavyarm`` command line: the outermost room, it may import every room; nothing imports it."""
 from heavyarm.diagrams.cli.main import main  # noqa: F401

@@ -89,7 +89,7 @@ def add_scenario_args(p: argparse.ArgumentParser) -> None:
 
 def load_args_scenario(args):
     """The scenario of ``add_scenario_args``'s arguments, overrides applied and validated."""
-    from heavyarm.diagrams.experiment.scenario import load_scenario, parse_set
+    from heavyarm.diagrams.scenario import load_scenario, parse_set
     overrides = [(*parse_set(text), "--set") for text in args.overrides]
     if args.duration is not None:
         overrides.append(("duration", args.duration, "--duration"))
@@ -97,7 +97,7 @@ def load_args_scenario(args):
 
 
 def _where(args) -> str:
-    from heavyarm.diagrams.experiment.scenario import resolve
+    from heavyarm.diagrams.scenario import resolve
     return str(resolve(args.scenario))
 
 
@@ -117,8 +117,8 @@ def controller_list(values) -> list[str]:
 
 
 def _simulate_all(scenario, controllers, where: str) -> tuple[dict, Progress]:
-    from heavyarm.diagrams.experiment.scenario import check_memory
-    from heavyarm.diagrams.experiment.simulation import simulate_many
+    from heavyarm.diagrams.scenario import check_memory
+    from heavyarm.diagrams.run.simulation import simulate_many
     check_memory(scenario, len(controllers), where)
     progress = Progress()
     try:        # on up to two processes (the runs are independent: the same results as one by one)
@@ -146,8 +146,8 @@ def _model(args) -> int:
 
 
 def _compare(args) -> int:
-    from heavyarm.diagrams.experiment.output import check_folder
-    from heavyarm.diagrams.experiment.report import summary_table, write_report
+    from heavyarm.diagrams.output import check_folder
+    from heavyarm.diagrams.report.compare import summary_table, write_report
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     scenario = load_args_scenario(args)
     controllers = controller_list(args.controllers) or list(CONTROLLERS)
@@ -161,10 +161,10 @@ def _compare(args) -> int:
 
 
 def _run(args) -> int:
-    from heavyarm.diagrams.experiment.output import check_folder
-    from heavyarm.diagrams.experiment.report import summary_table, write_report
-    from heavyarm.diagrams.experiment.scenario import check_memory
-    from heavyarm.diagrams.experiment.simulation import simulate
+    from heavyarm.diagrams.output import check_folder
+    from heavyarm.diagrams.report.compare import summary_table, write_report
+    from heavyarm.diagrams.scenario import check_memory
+    from heavyarm.diagrams.run.simulation import simulate
     scenario = load_args_scenario(args)
     out = check_folder(args.out) if args.out else None
     check_memory(scenario, 1, _where(args))
@@ -181,9 +181,9 @@ def _run(args) -> int:
 
 def _play(args) -> int:
     import time
-    from heavyarm.diagrams.experiment.output import check_file
-    from heavyarm.diagrams.experiment.place_report import bed_of
-    from heavyarm.diagrams.experiment.playback import record, write_static_html
+    from heavyarm.diagrams.output import check_file
+    from heavyarm.diagrams.report.place import bed_of
+    from heavyarm.diagrams.report.playback import record, write_static_html
     from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
     _bounded("--fps", args.fps, *FPS_RANGE, "frames per second")
     _bounded("--serve-seconds", args.serve_seconds, *SERVE_RANGE, "s")
@@ -219,8 +219,7 @@ def _bench(args) -> int:
         raise UsageError(f"--out = {out}: exists and is not a folder")
     if not out.exists() and not out.parent.is_dir():
         raise UsageError(f"--out = {out}: its parent folder does not exist")
-    from heavyarm.diagrams.experiment.bench import (benchmark_md, check_benchmark_folder, run_benchmark,
-                                                    write_benchmark)
+    from heavyarm.diagrams.studies.bench import benchmark_md, check_benchmark_folder, run_benchmark, write_benchmark
     if out.is_dir():
         check_benchmark_folder(out)      # before the work: never over a file heavyarm did not write
     else:
@@ -235,8 +234,8 @@ def _bench(args) -> int:
 def _in_process_study(args, base: str, runs: int, run, write, done: str, report: str) -> int:
     """A study run in this process on ``base`` (``--out``, ``--duration``): the folder and the memory
     checked before the first run, ``run(duration, progress)``, then ``write(data, out)``."""
-    from heavyarm.diagrams.experiment.output import check_folder
-    from heavyarm.diagrams.experiment.scenario import check_memory, load_scenario
+    from heavyarm.diagrams.output import check_folder
+    from heavyarm.diagrams.scenario import check_memory, load_scenario
     out = check_folder(args.out, make_parent=True)
     scenario = load_scenario(base, overrides=None if args.duration is None else
                              [("duration", args.duration, "--duration")])
@@ -250,19 +249,19 @@ def _in_process_study(args, base: str, runs: int, run, write, done: str, report:
 
 
 def _ablation(args) -> int:
-    from heavyarm.diagrams.experiment.ablation import STEPS, run_ablation, write_ablation
+    from heavyarm.diagrams.studies.ablation import STEPS, run_ablation, write_ablation
     return _in_process_study(args, "paper_si", 1, lambda d, p: run_ablation(duration=d, progress=p), write_ablation,
                              f"{len(STEPS)} steps run", "ablation.md")
 
 
 def _readings(args) -> int:
-    from heavyarm.diagrams.experiment.readings import MACHINES, grid, run_readings, write_readings
+    from heavyarm.diagrams.studies.readings import MACHINES, grid, run_readings, write_readings
     return _in_process_study(args, "paper", 2, lambda d, p: run_readings(duration=d, progress=p), write_readings,
                              f"{len(grid())} readings on {len(MACHINES)} machines run", "readings.md")
 
 
 def _diagram(args) -> int:
-    from heavyarm.diagrams.experiment.diagram import write_diagram
+    from heavyarm.diagrams.report.diagram import write_diagram
     scenario = load_args_scenario(args)
     base = Path(args.out or f"{scenario.name}_{args.controller}")
     written = write_diagram(scenario, args.controller, base)
@@ -296,16 +295,15 @@ def _check_cluster_args(args) -> None:
 
 def _check_study_memory(scenario_yaml: str, workers, where: str) -> None:
     """Refuses a study whose longest run's logs, once per local worker, would not fit in memory."""
-    from heavyarm.diagrams.experiment.scenario import check_memory, loads_scenario
-    from heavyarm.diagrams.experiment.sweep import default_workers
+    from heavyarm.diagrams.scenario import check_memory, loads_scenario
+    from heavyarm.diagrams.studies.sweep import default_workers
     check_memory(loads_scenario(scenario_yaml, where), workers or default_workers(), where)
 
 
 def _sweep(args) -> int:
-    from heavyarm.diagrams.experiment.sweep import (SPEC_COPY, SweepProgress, load_spec, plan_runs,
-                                                    prepare_folder, run_sweep, write_spec_copy)
-    from heavyarm.diagrams.experiment.output import check_folder
-    from heavyarm.diagrams.experiment.sweep_report import ranking, rms_norm, write_sweep_report
+    from heavyarm.diagrams.studies.sweep import (SPEC_COPY, SweepProgress, load_spec, plan_runs, prepare_folder, run_sweep, write_spec_copy)
+    from heavyarm.diagrams.output import check_folder
+    from heavyarm.diagrams.report.sweep import ranking, rms_norm, write_sweep_report
     _check_cluster_args(args)
     spec = load_spec(args.spec)
     runs = plan_runs(spec)
@@ -314,7 +312,7 @@ def _sweep(args) -> int:
     out = prepare_folder(args.out or Path("reports") / spec.name)
     write_spec_copy(Path(args.spec), out / SPEC_COPY)
     print(f"sweep {spec.name}: {len(runs)} runs ({len(spec.controllers)} controllers) into {out}", file=sys.stderr)
-    from heavyarm.diagrams.experiment.sweep import read_rows, RESULTS
+    from heavyarm.diagrams.studies.sweep import read_rows, RESULTS
     finished = {r["id"] for r in read_rows(out / RESULTS)}
     progress = SweepProgress(len(runs), sum(r.id in finished for r in runs))
     done = run_sweep(runs, out, args.workers, args.scheduler, progress=progress)
@@ -331,11 +329,11 @@ def _sweep(args) -> int:
 
 
 def _tune(args) -> int:
-    from heavyarm.diagrams.experiment.output import check_folder
-    from heavyarm.diagrams.experiment.tune import load_tune_spec, tune, write_tune_report
+    from heavyarm.diagrams.output import check_folder
+    from heavyarm.diagrams.studies.tune import load_tune_spec, tune, write_tune_report
     _check_cluster_args(args)
-    from heavyarm.diagrams.experiment.scenario import dump_scenario
-    from heavyarm.diagrams.experiment.tune import scenario_of
+    from heavyarm.diagrams.scenario import dump_scenario
+    from heavyarm.diagrams.studies.tune import scenario_of
     spec = load_tune_spec(args.spec)
     scenarios = [scenario_of(spec, c, {}) for c in spec.training + spec.held_out]
     longest = max(scenarios, key=lambda s: s.duration / s.time_step)
@@ -431,8 +429,8 @@ def main(argv=None) -> int:
         The exit code: 0 ok, 2 bad input, 3 a run diverged, 130 Ctrl-C.
     """
     try:
-        from heavyarm.diagrams.experiment.output import OutputError
-        from heavyarm.diagrams.experiment.scenario import ScenarioError
+        from heavyarm.diagrams.output import OutputError
+        from heavyarm.diagrams.scenario import ScenarioError
         args = build_parser().parse_args(argv)
         return args.func(args)
     except KeyboardInterrupt:

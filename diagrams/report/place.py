@@ -14,9 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from heavyarm.diagrams.experiment.contact_metrics import (HOLD, IMPACT_WINDOW, LIFT, PHASES, RAMP, RISE, SETTLE_SHARE,
-                                                          TOUCH_FORCE, ContactMetrics, contact_metrics)
-from heavyarm.diagrams.experiment.playback import color_of
+from heavyarm.diagrams.run.contact_metrics import (HOLD, IMPACT_WINDOW, LIFT, PHASES, RAMP, RISE, SETTLE_SHARE, TOUCH_FORCE, ContactMetrics, contact_metrics)
+from heavyarm.diagrams.report.playback import color_of
 
 OVERLOAD = 1.5          # a peak above 150 % of the hold set point is called an overload (a project threshold)
 REGULATED = 0.05        # regulates: settles within 5 % and its steady-state RMS error is within 5 % of the set point
@@ -106,7 +105,7 @@ def metrics_rows(results: dict, cms: dict) -> list[list[str]]:
 
 
 def _md_table(head, rows):
-    from heavyarm.diagrams.experiment.report import _md_table as table
+    from heavyarm.diagrams.report.markup import _md_table as table
     return table(head, rows)
 
 
@@ -370,6 +369,13 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
     def col(r, c):
         return r.column("contact", c)
 
+    for draw in (_force_figure, _impact_figure, _z_figure, _penetration_figure):
+        draw(plt, runs, save, col)
+    return out
+
+
+def _force_figure(plt, runs: dict, save, col) -> None:
+    """The contact force against its set point, one row per controller."""
     phases = ", ".join(f"{i} {p}" for i, p in enumerate(PHASES))
     fig, axs = plt.subplots(len(runs), 1, figsize=(10, 2.1 * len(runs) + 0.6), sharex=True, squeeze=False)
     for ax, (n, r) in zip(axs[:, 0], runs.items()):
@@ -386,6 +392,9 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
          "bed's true force on the load (solid), the compensated, filtered wrist sensor's estimate the force loop sees "
          f"(dashed), the set point (black); grey bands: the supervisor's phases ({phases}; darker = ramp, hold).")
 
+
+def _impact_figure(plt, runs: dict, save, col) -> None:
+    """The forces around each controller's first touch."""
     fig, axs = plt.subplots(len(runs), 1, figsize=(10, 1.9 * len(runs) + 0.6), squeeze=False)
     for ax, (n, r) in zip(axs[:, 0], runs.items()):
         on = np.flatnonzero(col(r, "F_true") > TOUCH_FORCE)
@@ -407,6 +416,9 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
          f"first touch to {1e3 * IMPACT_ZOOM[1]:g} ms after it (F_true solid with a dot per control period, F_est "
          "dashed, F_set black; the shade darkens at the contact detection).")
 
+
+def _z_figure(plt, runs: dict, save, col) -> None:
+    """The tool's height, and relative to its first touch."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for n, r in runs.items():
         z = r.tool_position()[:, 2]
@@ -427,6 +439,9 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
          "each controller first touched the bed (bottom, mm, clipped to +-30 mm): the surface of the bed is the "
          "zero line, below it the load presses into the compliant bed.")
 
+
+def _penetration_figure(plt, runs: dict, save, col) -> None:
+    """The bed's penetration, the tangential contact force and the xy drift."""
     fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
     for n, r in runs.items():
         a1.plot(r.t, 1e3 * col(r, "penetration"), color=color_of(n), lw=1.0, label=n)
@@ -449,7 +464,6 @@ def figures(results: dict, fig_dir: Path) -> list[tuple[str, str]]:
     save(fig, "fig_place_penetration.png", "The bed's deepest penetration (top), the tangential (friction) components "
          "of the bed's force on the load in the world frame (middle, x solid, y dotted), and the tool's horizontal "
          "drift from where it was at the contact detection (bottom, in the contact window).")
-    return out
 
 
 def place_md(results: dict, scenario, out: Path, cms: dict) -> list[str]:

@@ -1,5 +1,7 @@
 """Where results go: only new places or our own earlier output are written, and always atomically.
 
+The one door of every writer (report, studies, CLI): it imports nothing of heavyarm, so each can reach it.
+
 Rules (issue 9):
 
 - A report folder holds a marker file, ``.heavyarm-report`` (the heavyarm version).  An output folder may

@@ -32,9 +32,9 @@ from statistics import NormalDist
 
 import numpy as np
 
-from heavyarm.diagrams.experiment.output import MARKER, TMP_TAG, check_folder, is_report
-from heavyarm.diagrams.experiment.scenario import (BOUNDS, read_text_file, ScenarioError, Scenario, dump_scenario, load_scenario,
-                                                   parse_yaml, resolve)
+from heavyarm.diagrams.output import MARKER, TMP_TAG, check_folder, is_report
+from heavyarm.diagrams.scenario import BOUNDS, ScenarioError, Scenario, dump_scenario, load_scenario, resolve
+from heavyarm.diagrams.scenario.files import read_text_file, parse_yaml
 
 RESULTS = "results.parquet"
 SPEC_COPY = "sweep.yaml"
@@ -323,8 +323,8 @@ def run_row(task: dict) -> dict:
     A run that raises is a row too (success false, the exception in ``message``), so one bad run never
     stops a sweep.  Runs on a Dask worker, or in this process for a serial check.
     """
-    from heavyarm.diagrams.experiment.scenario import loads_scenario
-    from heavyarm.diagrams.experiment.simulation import simulate
+    from heavyarm.diagrams.scenario import loads_scenario
+    from heavyarm.diagrams.run.simulation import simulate
     row = {"id": task["id"], "controller": task["controller"], "worker_pid": os.getpid(), **versions()}
     start = time.perf_counter()
     try:
@@ -411,7 +411,7 @@ def prepare_folder(out) -> Path:
     out = check_folder(out, make_parent=True)
     out.mkdir(parents=True, exist_ok=True)
     if not is_report(out):
-        from heavyarm.diagrams.experiment.output import _version
+        from heavyarm.diagrams.output import _version
         (out / MARKER).write_text(f"heavyarm report\nversion: {_version()}\n")
     return out
 

@@ -10,7 +10,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 
-from heavyarm.diagrams.experiment.result import RunResult
+from heavyarm.diagrams.run.result import RunResult
 from heavyarm.diagrams.recipe.figure5 import (SIGNALS, SLIDING_MODE, build, plan_end, plan_key, plan_of,
                                             sample_plan_once, shift_ahead)
 from heavyarm.diagrams.recipe.parts import model_plant, read_logs, set_initial_state
@@ -118,7 +118,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     Returns:
         A ``RunResult`` with every signal of ``SIGNALS``, ``success``/``message`` and its metrics.
     """
-    from heavyarm.diagrams.experiment.metrics import compute_metrics
+    from heavyarm.diagrams.run.metrics import compute_metrics
     if duration is not None and duration != scenario.duration:
         scenario = dataclasses.replace(scenario, duration=float(duration))
     T = scenario.duration

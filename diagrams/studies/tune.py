@@ -27,11 +27,11 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from heavyarm.diagrams.experiment.output import report_folder
-from heavyarm.diagrams.experiment.scenario import ScenarioError, dump_scenario, read_text_file, load_scenario, parse_yaml, resolve
-from heavyarm.diagrams.experiment.sweep import (SPEC_BYTES, _number, run_id, run_row, spec_head, start_client,
-                                                table_of)
-from heavyarm.diagrams.experiment.sweep_report import nested, rms_norm
+from heavyarm.diagrams.output import report_folder
+from heavyarm.diagrams.scenario import ScenarioError, dump_scenario, load_scenario, resolve
+from heavyarm.diagrams.scenario.files import read_text_file, parse_yaml
+from heavyarm.diagrams.studies.sweep import SPEC_BYTES, _number, run_id, run_row, spec_head, start_client, table_of
+from heavyarm.diagrams.report.sweep import nested, rms_norm
 
 LAW = ("sliding_mode.Lambda", "sliding_mode.laws.eps", "force.K_fp")
 # The structural options that decide the hybrid laws' outcome (issue 20): where force control along z

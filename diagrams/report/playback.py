@@ -19,7 +19,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from heavyarm.diagrams.experiment.output import write_html
+from heavyarm.diagrams.output import write_html
 from heavyarm.diagrams.recipe.plant import urdf_text
 from heavyarm.urdf.generate_urdf import FLEXIBLE_URDF
 from heavyarm.systems.kinematics import JOINT_NAMES

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import json
 
-from heavyarm.diagrams.experiment.metrics import AXES, Metrics
-from heavyarm.diagrams.experiment.scenario import load_scenario
-from heavyarm.diagrams.experiment.simulation import simulate_many
+from heavyarm.diagrams.run.metrics import AXES, Metrics
+from heavyarm.diagrams.scenario import load_scenario
+from heavyarm.diagrams.run.simulation import simulate_many
 
 LAWS = ("ipsmc", "power", "sign")
 BASELINES = ("computed_torque", "impedance")
@@ -77,7 +77,7 @@ def short_verdict(verdict: str) -> str:
 
 def verdicts(runs: dict) -> dict:
     """{claim: (short verdict, full verdict)} of ``report.claims_table`` on one reading's runs."""
-    from heavyarm.diagrams.experiment.report import claims_table
+    from heavyarm.diagrams.report.claims import claims_table
     rows, _ = claims_table({c: Metrics.from_dict(m) for c, m in runs.items()})
     return {name: (short_verdict(r[3]), r[3]) for name, r in zip(CLAIM_NAMES, rows)}
 
@@ -147,8 +147,8 @@ def readings_md(data: dict) -> str:
 def write_readings(data: dict, out) -> None:
     """Writes ``readings.md`` and ``readings.json`` into the report folder ``out`` (new, or an earlier
     heavyarm report; replaced atomically, ``output.report_folder``)."""
-    from heavyarm.diagrams.experiment.output import report_folder
-    from heavyarm.diagrams.experiment.report import provenance, _provenance_line
+    from heavyarm.diagrams.output import report_folder
+    from heavyarm.diagrams.report.provenance import provenance, _provenance_line
     with report_folder(out, make_parent=True) as tmp:
         (tmp / "readings.md").write_text(readings_md(data) + "\n" + _provenance_line(provenance()) + "\n")
         (tmp / "readings.json").write_text(json.dumps(data, indent=1, sort_keys=True))

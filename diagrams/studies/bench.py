@@ -14,18 +14,17 @@ from __future__ import annotations
 import datetime
 import json
 import os
-import platform
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from heavyarm.diagrams.recipe.figure5 import CONTROLLERS, build
 from heavyarm.diagrams.recipe.parts import set_initial_state
-from heavyarm.diagrams.experiment.scenario import load_scenario
+from heavyarm.diagrams.report.provenance import machine
+from heavyarm.diagrams.scenario import load_scenario
 
 
 def realtime_factor(scenario, controller, measure_force=True, anchor=False) -> float:
@@ -33,20 +32,6 @@ def realtime_factor(scenario, controller, measure_force=True, anchor=False) -> f
     CPU time, so that another process on the machine moves it less than it moves wall time).
     ``anchor``: the diagram as the yardstick was measured (a logger per signal)."""
     return scenario.duration / _cpu_run(scenario, controller, measure_force, anchor)
-
-
-def _commit() -> str:
-    """The git commit of the checkout (with "+ local changes" when dirty), or "not a git checkout"."""
-    import subprocess
-    here = Path(__file__).resolve().parent
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=here, capture_output=True, text=True,
-                              timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=here,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "not a git checkout"
-    return head + (" + local changes" if dirty else "")
 
 
 def anchor_scenario(scenario):
@@ -57,22 +42,6 @@ def anchor_scenario(scenario):
     import dataclasses
     return dataclasses.replace(scenario, controller_model=dataclasses.replace(scenario.controller_model,
                                                                              f_v=0.0, f_s=0.0))
-
-
-def machine() -> dict:
-    """The machine a benchmark ran on: CPU, cores, platform, Python, Drake and numpy versions."""
-    cpu = ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    from importlib.metadata import version
-    return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(), "platform": platform.platform(),
-            "python": platform.python_version(), "drake": version("drake"), "commit": _commit(),
-            "numpy": np.__version__}
 
 
 ANCHOR_ONE_LOGGER = "anchor, one logger"
@@ -152,7 +121,7 @@ def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION,
     """The same sweep serially in this process and on a LocalCluster of 1 and of 2 single-threaded
     workers (``sweep.measure_scaling``): wall times, runs per minute, the 2-against-1 speed-up and
     the cluster's overhead per run (1-worker wall minus serial wall, over the runs)."""
-    from heavyarm.diagrams.experiment.sweep import measure_scaling
+    from heavyarm.diagrams.studies.sweep import measure_scaling
     m = measure_scaling(n_runs=n_runs, duration=duration, workers=(1, 2), rounds=rounds)
     m["runs_per_minute"] = {n: 60.0 * n_runs / w["wall"] for n, w in m["workers"].items()}
     m["runs_per_minute"]["serial"] = 60.0 * n_runs / m["serial"]
@@ -303,14 +272,14 @@ COMPARE_TARGET = 20.0
 def check_benchmark_folder(folder: Path) -> list[Path]:
     """The two files ``write_benchmark`` will write, checked before the benchmark runs: ``folder`` must
     exist, and each file be new or one heavyarm wrote (``output.check_file``); OutputError otherwise."""
-    from heavyarm.diagrams.experiment.output import check_file
+    from heavyarm.diagrams.output import check_file
     return [check_file(Path(folder) / name) for name in ("benchmark.json", "benchmark.md")]
 
 
 def write_benchmark(result: dict, folder: Path) -> None:
     """Writes benchmark.json and benchmark.md into ``folder`` by the output rules (``output.write_file``:
     through a temporary sibling, and only over files heavyarm wrote, which carry its generator mark)."""
-    from heavyarm.diagrams.experiment.output import HTML_MARKER, write_file
+    from heavyarm.diagrams.output import HTML_MARKER, write_file
     data = {"generator": HTML_MARKER, **result}
     write_file(Path(folder) / "benchmark.json", json.dumps(data, indent=1))
     write_file(Path(folder) / "benchmark.md", f"<!-- {HTML_MARKER} -->\n" + benchmark_md(result))

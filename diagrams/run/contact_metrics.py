@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heavyarm.diagrams.experiment.metrics import high_frequency_share, settling_time, total_variation_rate
+from heavyarm.diagrams.run.metrics import high_frequency_share, settling_time, total_variation_rate
 
 PHASES = ("approach", "descend", "force ramp", "hold", "lift-off")
 RAMP, HOLD, LIFT = 2, 3, 4

@@ -39,7 +39,7 @@ def write_diagram(scenario, controller: str, base: Path) -> list[Path]:
     Returns:
         The paths written.
     """
-    from heavyarm.diagrams.experiment.output import HTML_MARKER, check_file, write_file
+    from heavyarm.diagrams.output import HTML_MARKER, check_file, write_file
     base = Path(base)
     paths = [base.with_name(base.name + ".dot"), base.with_name(base.name + ".svg")]
     for p in paths:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from heavyarm.diagrams.experiment.output import report_folder
+from heavyarm.diagrams.output import report_folder
 
 # The headline metrics: (column, label, unit).  ``rms_norm`` is derived: the RMS of the Cartesian
 # tracking error's norm, sqrt(rms_x^2 + rms_y^2 + rms_z^2).
@@ -83,6 +83,71 @@ def _g(x, unit="") -> str:
     return f"{x:.4g}{(' ' + unit) if unit else ''}"
 
 
+def _distributions_figure(plt, spec, rows: list[dict], controllers: list, folder: Path) -> list[tuple[str, str]]:
+    """The distributions of the headline metrics, per controller; returns [(file name, caption)]."""
+    figs = []
+    # Distributions of the headline metrics, per controller (finished runs).
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
+    for ax, (col, label, unit) in zip(axes.flat, HEADLINE):
+        data = [[r[col] for r in rows if r["controller"] == c and r["success"] and isinstance(r.get(col), float)]
+                for c in controllers]
+        if any(data):
+            ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
+            ax.set_xticks(range(1, len(controllers) + 1), controllers)
+        ax.set_title(label + (f" [{unit}]" if unit else ""), fontsize=10)
+        ax.tick_params(axis="x", rotation=30, labelsize=8)
+        if col == "rms_norm" or col.endswith(".max"):
+            vals = [v for d in data for v in d if v > 0]
+            if vals and max(vals) / min(vals) > 100:
+                ax.set_yscale("log")
+    fig.suptitle(f"{spec.name}: distribution over {len(rows)} runs (finished runs only)")
+    fig.tight_layout()
+    fig.savefig(folder / "distributions.png", dpi=90)
+    plt.close(fig)
+    figs.append(("distributions.png", "Headline metrics per controller (box: quartiles, whiskers 1.5 IQR)"))
+    return figs
+
+
+def _sensitivity_figures(plt, spec, rows: list[dict], controllers: list, folder: Path) -> list[tuple[str, str]]:
+    """The RMS error against each factor, per controller; returns [(file name, caption)]."""
+    figs = []
+    factors = [f.key for f in spec.factors]
+    # Sensitivity: the RMS error against each factor, per controller; failures drawn at the top.
+    for key in factors:
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        finite = [r["rms_norm"] for r in rows if r["success"] and math.isfinite(r["rms_norm"])]
+        top = max(finite) * 1.5 if finite else 1.0
+        values = [r.get(f"set.{key}") for r in rows]
+        categories = sorted({v for v in values if isinstance(v, str)})
+        for k, c in enumerate(controllers):
+            mine = [r for r in rows if r["controller"] == c and r.get(f"set.{key}") is not None]
+            # A categorical factor (a boom model) is drawn at its category's index, the controllers
+            # side by side.
+            x = (lambda r: categories.index(r[f"set.{key}"]) + 0.12 * (k - (len(controllers) - 1) / 2)) if categories \
+                else (lambda r: r[f"set.{key}"])
+            ok = [r for r in mine if r["success"]]
+            bad = [r for r in mine if not r["success"] and not r.get("raised")]
+            line = ax.plot([x(r) for r in ok], [r["rms_norm"] for r in ok], "o", ms=4, alpha=0.7, label=c)[0]
+            if bad:
+                ax.plot([x(r) for r in bad], [top] * len(bad), "x", color=line.get_color(), ms=7)
+        if categories:
+            ax.set_xticks(range(len(categories)), categories)
+        elif next(f for f in spec.factors if f.key == key).distribution == "log_uniform":
+            ax.set_xscale("log")
+        ax.set_xlabel(key)
+        ax.set_ylabel("RMS tracking error |e| [m]")
+        if finite and max(finite) / max(min(finite), 1e-12) > 100:
+            ax.set_yscale("log")
+        ax.set_title(f"sensitivity to {key} (x: a run that diverged; runs that raised left out)", fontsize=10)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        name = f"sensitivity_{key.replace('.', '_')}.png"
+        fig.savefig(folder / name, dpi=90)
+        plt.close(fig)
+        figs.append((name, f"Sensitivity to `{key}`"))
+    return figs
+
+
 def write_sweep_report(spec, rows: list[dict], out: Path) -> Path:
     """Writes ``out/report/`` (report.md, figures/, worst/) atomically; returns the report folder."""
     import matplotlib
@@ -90,63 +155,11 @@ def write_sweep_report(spec, rows: list[dict], out: Path) -> Path:
     import matplotlib.pyplot as plt
     rows = [dict(r, rms_norm=rms_norm(r)) for r in rows]
     controllers = [c for c in spec.controllers if any(r["controller"] == c for r in rows)]
-    factors = [f.key for f in spec.factors]
     with report_folder(Path(out) / "report") as tmp:
         (tmp / "figures").mkdir()
         (tmp / "worst").mkdir()
-        figs = []
-        # Distributions of the headline metrics, per controller (finished runs).
-        fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
-        for ax, (col, label, unit) in zip(axes.flat, HEADLINE):
-            data = [[r[col] for r in rows if r["controller"] == c and r["success"] and isinstance(r.get(col), float)]
-                    for c in controllers]
-            if any(data):
-                ax.boxplot([d if d else [np.nan] for d in data], showfliers=True)
-                ax.set_xticks(range(1, len(controllers) + 1), controllers)
-            ax.set_title(label + (f" [{unit}]" if unit else ""), fontsize=10)
-            ax.tick_params(axis="x", rotation=30, labelsize=8)
-            if col == "rms_norm" or col.endswith(".max"):
-                vals = [v for d in data for v in d if v > 0]
-                if vals and max(vals) / min(vals) > 100:
-                    ax.set_yscale("log")
-        fig.suptitle(f"{spec.name}: distribution over {len(rows)} runs (finished runs only)")
-        fig.tight_layout()
-        fig.savefig(tmp / "figures" / "distributions.png", dpi=90)
-        plt.close(fig)
-        figs.append(("distributions.png", "Headline metrics per controller (box: quartiles, whiskers 1.5 IQR)"))
-        # Sensitivity: the RMS error against each factor, per controller; failures drawn at the top.
-        for key in factors:
-            fig, ax = plt.subplots(figsize=(7, 4.2))
-            finite = [r["rms_norm"] for r in rows if r["success"] and math.isfinite(r["rms_norm"])]
-            top = max(finite) * 1.5 if finite else 1.0
-            values = [r.get(f"set.{key}") for r in rows]
-            categories = sorted({v for v in values if isinstance(v, str)})
-            for k, c in enumerate(controllers):
-                mine = [r for r in rows if r["controller"] == c and r.get(f"set.{key}") is not None]
-                # A categorical factor (a boom model) is drawn at its category's index, the controllers
-                # side by side.
-                x = (lambda r: categories.index(r[f"set.{key}"]) + 0.12 * (k - (len(controllers) - 1) / 2)) if categories \
-                    else (lambda r: r[f"set.{key}"])
-                ok = [r for r in mine if r["success"]]
-                bad = [r for r in mine if not r["success"] and not r.get("raised")]
-                line = ax.plot([x(r) for r in ok], [r["rms_norm"] for r in ok], "o", ms=4, alpha=0.7, label=c)[0]
-                if bad:
-                    ax.plot([x(r) for r in bad], [top] * len(bad), "x", color=line.get_color(), ms=7)
-            if categories:
-                ax.set_xticks(range(len(categories)), categories)
-            elif next(f for f in spec.factors if f.key == key).distribution == "log_uniform":
-                ax.set_xscale("log")
-            ax.set_xlabel(key)
-            ax.set_ylabel("RMS tracking error |e| [m]")
-            if finite and max(finite) / max(min(finite), 1e-12) > 100:
-                ax.set_yscale("log")
-            ax.set_title(f"sensitivity to {key} (x: a run that diverged; runs that raised left out)", fontsize=10)
-            ax.legend(fontsize=8)
-            fig.tight_layout()
-            name = f"sensitivity_{key.replace('.', '_')}.png"
-            fig.savefig(tmp / "figures" / name, dpi=90)
-            plt.close(fig)
-            figs.append((name, f"Sensitivity to `{key}`"))
+        figs = (_distributions_figure(plt, spec, rows, controllers, tmp / "figures")
+                + _sensitivity_figures(plt, spec, rows, controllers, tmp / "figures"))
         rank = ranking(rows, controllers)
         lines = [f"# Sweep `{spec.name}`", "", spec.description.strip(), "",
                  f"Base scenario `{Path(spec.base).name if '/' in spec.base else spec.base}`, design `{spec.design}`"

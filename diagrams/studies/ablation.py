@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import json
 
-from heavyarm.diagrams.experiment.metrics import AXES
-from heavyarm.diagrams.experiment.scenario import load_scenario
-from heavyarm.diagrams.experiment.simulation import simulate
+from heavyarm.diagrams.run.metrics import AXES
+from heavyarm.diagrams.scenario import load_scenario
+from heavyarm.diagrams.run.simulation import simulate
 from heavyarm.diagrams.recipe.figure5 import CONTROLLERS
 
 # (label, the docs/errata.md reading it applies, overrides added to the previous step)
@@ -99,7 +99,7 @@ def ablation_md(rows: list[dict]) -> str:
 def write_ablation(rows: list[dict], out) -> None:
     """Writes ``ablation.md`` and ``ablation.json`` into the report folder ``out`` (new, or an earlier
     heavyarm report; replaced atomically, ``output.report_folder``)."""
-    from heavyarm.diagrams.experiment.output import report_folder
+    from heavyarm.diagrams.output import report_folder
     with report_folder(out, make_parent=True) as tmp:
         (tmp / "ablation.md").write_text(ablation_md(rows))
         (tmp / "ablation.json").write_text(json.dumps(rows, indent=1, sort_keys=True))
