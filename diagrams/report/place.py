@@ -111,7 +111,7 @@ def _md_table(head, rows):
 
 def definitions_md() -> list[str]:
     """How each force metric and each verdict is defined, with the thresholds."""
-    return [f"Definitions ({'`diagrams/experiment/contact_metrics.py`'}): the contact window runs from the supervisor's "
+    return [f"Definitions ({'`diagrams/run/contact_metrics.py`'}): the contact window runs from the supervisor's "
             "contact detection (phase 2) to the start of lift-off (phase 4); F_hold is the hold phase's set point, "
             "the plateau the part of the hold at F_hold (before the set point ramps back down). "
             f"Impact peak: the largest true contact force within {IMPACT_WINDOW:g} s of the first touch (F_true > "
@@ -316,7 +316,7 @@ def task_md(scenario) -> list[str]:
     if not rows:
         return []
     lines = ["## The task", "", "The contact task's fields as they ran (`scenario.yaml` holds every field; units in "
-             "`diagrams/experiment/scenario.py`).", "", _md_table(["field", "value"], rows), ""]
+             "`diagrams/recipe/bed.py`).", "", _md_table(["field", "value"], rows), ""]
     p = getattr(scenario, "place", None)
     if p is None or not hasattr(p, "threshold"):
         return lines

@@ -139,7 +139,7 @@ def readings_md(data: dict) -> str:
         for claim in CLAIM_NAMES:
             which = hold.get(machine, {}).get(claim, [])
             lines.append(f"- {claim}, {machine}: " + ("; ".join(which) if which else "no reading") + ".")
-    lines += ["", "Overrides of each row on `paper`: `heavyarm.diagrams.experiment.readings.grid()`; the numbers "
+    lines += ["", "Overrides of each row on `paper`: `heavyarm.diagrams.studies.readings.grid()`; the numbers "
               "are in `readings.json` beside this file.", ""]
     return "\n".join(lines)
 
