@@ -4,13 +4,19 @@ description: 'Section 4, read in one unit system: every parameter the paper give
   at one boundary (R1); every controller''s model is the whole nominal arm with its
   4000 N payload (R2); the selection of eq. 26 in task space, the paper''s force joints
   1, 2, 6 read as force control along z, the one direction their force reference covers
-  (R3); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter
+  (R3), engaged where there is something to push on: free motion, all of this task,
+  is position-controlled on every axis (T-series reading of issue 20, docs/readings.md
+  1.5); f_dis with a smooth sign (tanh, v0 = 1 mm/s) and a 50 Hz force-sensor filter
   (R4); eq. 12 on the plan and K_fp = 0.5 (R5); the quintic plan q_init -> q_end over
   8.25 s, the shortest inside the joints'' velocity limits (R6), then hold, with the
-  lift 0.3 m above its lower stop (P3); Lambda = 1e-4 as printed (E5).'
+  lift 0.3 m above its lower stop (P3); Lambda = 1e-4 as printed (E5; the "A = 40"
+  reading is paper_tuned); the reaching law acts on the rotational axes at the tool''s
+  lever (docs/readings.md 2.1).  Every discrete loop reads the plan sample of the
+  state it reads (docs/figure5.md, Timing).'
 duration: 10.0
 time_step: 0.001
 seed: 0
+reference_timing: same_instant
 plant:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -77,12 +83,15 @@ sliding_mode:
     power_alpha: 0.5
     literal_k2: false
     nfal_variant: printed
+  rotation: lever
+  levers: [11.9, 0.1]
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
   task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
   mixing: task
   sensor_filter: 0.00318
+  engage: contact
 baselines:
   omega_n: 10.0
 place:

@@ -3,10 +3,13 @@ description: 'The first reading of section 4: the sliding-mode law in SI (eps = 
   N on s in m/s), the payload left out of the position loop''s model and carried by
   the force loop on joints 1, 2 and 6 (joint "additive" mixing, docs/errata.md P4),
   the literal sign(qdot) of f_dis, an unfiltered force sensor and the 8 s quintic
-  (which asks 1.542 m/s of q4).  The impedance stays in N-mm-s.'
+  (which asks 1.542 m/s of q4).  The impedance stays in N-mm-s.  As the first version
+  ran it: the loops read the plan one period late, z force-controlled also in free
+  space, and the reaching law on the rotations at one unit length (issue 20).'
 duration: 10.0
 time_step: 0.001
 seed: 0
+reference_timing: one_period_late
 plant:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -73,12 +76,15 @@ sliding_mode:
     power_alpha: 0.5
     literal_k2: false
     nfal_variant: printed
+  rotation: unit_length
+  levers: [11.9, 0.1]
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
   task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
   mixing: additive
   sensor_filter: 0.0
+  engage: always
 baselines:
   omega_n: 10.0
 place:

@@ -1,11 +1,13 @@
 name: paper_tuned
-description: 'The documented preset beside `paper`: identical except Lambda = 40 (ERRATA
-  E5: "A = 40" read as a mis-typeset Lambda), because Lambda = 1e-4 leaves the position
-  error uncorrected (time constant 1e4 s).  Lambda is a parameter of the three sliding-mode
-  laws; the baselines keep omega_n.'
+description: 'The "A = 40" reading beside `paper`: identical except Lambda = 40 (ERRATA
+  E5: "A = 40" read as a mis-typeset Lambda, printed on the same line as Lambda =
+  0.0001), because Lambda = 1e-4 leaves the position error uncorrected (time constant
+  1e4 s).  Lambda is a parameter of the three sliding-mode laws; the baselines keep
+  omega_n.'
 duration: 10.0
 time_step: 0.001
 seed: 0
+reference_timing: same_instant
 plant:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -72,12 +74,15 @@ sliding_mode:
     power_alpha: 0.5
     literal_k2: false
     nfal_variant: printed
+  rotation: lever
+  levers: [11.9, 0.1]
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
   task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
   mixing: task
   sensor_filter: 0.00318
+  engage: contact
 baselines:
   omega_n: 10.0
 place:

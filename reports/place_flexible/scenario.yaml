@@ -1,10 +1,12 @@
 name: place_flexible
 description: '`place` on the flexible two-stage boom (four bending hinges, 2 % damping,
   started at its static equilibrium); the controllers keep the rigid model and measure
-  only the actuated joints.'
+  only the actuated joints.  The stage springs are sized at half extension, where
+  this plan places the load (q4 = 4.0, q5 = 12.0: 54 % and 47 % of the strokes; docs/flexible_boom.md).'
 duration: 17.0
 time_step: 0.001
 seed: 0
+reference_timing: same_instant
 plant:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -16,7 +18,7 @@ plant:
     model: flexible
     damping_ratio: 0.02
     youngs_modulus: 210000000000.0
-    sizing_extension: 1.0
+    sizing_extension: 0.5
   actuators:
     time_constant: 0.0
     rate_limit: 0.0
@@ -71,12 +73,15 @@ sliding_mode:
     power_alpha: 0.5
     literal_k2: false
     nfal_variant: printed
+  rotation: lever
+  levers: [11.9, 0.1]
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
   task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
   mixing: task
   sensor_filter: 0.00318
+  engage: contact
 baselines:
   omega_n: 10.0
 place:

@@ -5,6 +5,7 @@ description: '`place` with paper_hydraulic''s actuators: a 20 ms first-order lag
 duration: 17.0
 time_step: 0.001
 seed: 0
+reference_timing: same_instant
 plant:
   payload_weight: 4000.0
   link_mass_scale: 1.0
@@ -71,12 +72,15 @@ sliding_mode:
     power_alpha: 0.5
     literal_k2: false
     nfal_variant: printed
+  rotation: lever
+  levers: [11.9, 0.1]
 force:
   K_fp: 0.5
   selection: [0.0, 0.0, 1.0, 1.0, 1.0, 0.0]
   task_selection: [1.0, 1.0, 0.0, 1.0, 1.0, 1.0]
   mixing: task
   sensor_filter: 0.00318
+  engage: contact
 baselines:
   omega_n: 10.0
 place:

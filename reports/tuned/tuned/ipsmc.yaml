@@ -2,12 +2,15 @@
 # heavyarm run <this file> --controller ipsmc
 base: paper
 sliding_mode:
-  Lambda: 0.10415575290066857
+  Lambda: 36.90504145008415
   laws:
-    eps: 150.0275022709908
-    k1: 8.703725359014523
-    k2: 37.155316802289875
-    mu: 0.20852220514409747
-    phi: 0.1486363352010984
+    eps: 34.86605569455214
+    k1: 2.8896007293636945
+    k2: 1.3880643817627705
+    mu: 0.05604233350302036
+    phi: 0.10917622500347057
+  reaching_scale: inertia
+  units: mm
 force:
-  K_fp: 0.5665409484340397
+  K_fp: 0.8884162667435683
+  engage: contact

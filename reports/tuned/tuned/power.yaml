@@ -2,9 +2,12 @@
 # heavyarm run <this file> --controller power
 base: paper
 sliding_mode:
-  Lambda: 0.0008256238551817397
+  Lambda: 75.06056656200147
   laws:
-    eps: 65.97023504970086
-    power_alpha: 0.6886163264207663
+    eps: 243.4173938737065
+    power_alpha: 0.8936002596190109
+  reaching_scale: inertia
+  units: mm
 force:
-  K_fp: 0.8296997648128437
+  K_fp: 0.6181689654117983
+  engage: contact

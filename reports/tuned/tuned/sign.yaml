@@ -2,8 +2,11 @@
 # heavyarm run <this file> --controller sign
 base: paper
 sliding_mode:
-  Lambda: 1.6865729542735222e-05
+  Lambda: 32.92134070026144
   laws:
-    eps: 23.699506087453887
+    eps: 32.54282056414212
+  reaching_scale: force
+  units: mm
 force:
-  K_fp: 0.8213864498009258
+  K_fp: 1.190018532268387
+  engage: contact
