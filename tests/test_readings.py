@@ -80,3 +80,17 @@ def test_free_motion_is_position_controlled_and_holds_a_heavier_load():
     assert (not sinks.success) or np.abs(sinks.tracking_error("z")).max() > 10 * z_held
     # it sinks: the tool ends below the plan
     assert sinks.tracking_error("z")[-1] > 0.05
+
+
+def test_the_reading_grid_is_every_combination_with_papers_first():
+    """2 x 2 x 2 readings, each once, `paper`'s reading first and equal to the `paper` scenario's own values."""
+    from heavyarm.diagrams.studies.readings import PAPER, grid, short_verdict
+    rows = grid()
+    assert len(rows) == 8 and len({r[:3] for r in rows}) == 8 and rows[0][:3] == PAPER
+    s = load_scenario("paper")
+    paper = load_scenario("paper", overrides=rows[0][3])
+    assert paper == s
+    assert short_verdict("does not agree") == "no"
+    assert short_verdict("within the bound; the improvement is not resolved (both below 0.1 mm)") == \
+        "bound met, ranking unresolved"
+    assert short_verdict("agrees where resolved (some errors below 0.1 mm)") == "agrees where resolved"

@@ -79,7 +79,13 @@ def verdicts(runs: dict) -> dict:
     """{claim: (short verdict, full verdict)} of ``report.claims_table`` on one reading's runs."""
     from heavyarm.diagrams.report.claims import claims_table
     rows, _ = claims_table({c: Metrics.from_dict(m) for c, m in runs.items()})
-    return {name: (short_verdict(r[3]), r[3]) for name, r in zip(CLAIM_NAMES, rows)}
+    out = {}
+    for name, r in zip(CLAIM_NAMES, rows):
+        short = short_verdict(r[3])
+        if short.startswith("agrees") and "diverged" in f"{r[2]} {r[3]}":
+            short += "*"            # IPSMC "better" only because a law it is ranked against diverged
+        out[name] = (short, r[3])
+    return out
 
 
 def _cell(m: dict, axes=AXES) -> str:
@@ -115,7 +121,8 @@ def readings_md(data: dict) -> str:
              "takes. Verdicts as in the report's claims table (`report.claims_table`): an error claim agrees when "
              "the maximum error after 4 s is within the claimed bound and IPSMC's RMS after 4 s is the claimed "
              "per cent better than both sign and power; chattering agrees when IPSMC has both the lowest total "
-             "variation (TV) and the lowest share of power above 5 Hz. RMS over the run [mm].", ""]
+             "variation (TV) and the lowest share of power above 5 Hz. agrees*: only because power or sign "
+             "diverged, which the claims table counts as IPSMC doing better. RMS over the run [mm].", ""]
     for machine, _ in MACHINES:
         lines += [f"## {machine[0].upper() + machine[1:]} machine" + (" (believed 4000 N, carrying 6000 N)"
                                                                      if machine != "nominal" else ""), "",
@@ -133,7 +140,9 @@ def readings_md(data: dict) -> str:
         b = data["baselines"][machine]
         lines += ["", "Baselines on this machine (no reading above touches them): "
                   + "; ".join(f"{c} X / Y / Z {_cell(m)} mm, TV {_tv(m):.3g} kN/s" for c, m in b.items()) + ".", ""]
-    lines += ["## Which readings make each claim hold", ""]
+    lines += ["## Which readings make each claim hold", "",
+              "(agrees, not agrees*: a claim that holds only because the laws it is ranked against diverged "
+              "is not counted.)", ""]
     hold = holding(data)
     for machine, _ in MACHINES:
         for claim in CLAIM_NAMES:
