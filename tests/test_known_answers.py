@@ -30,9 +30,10 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from heavyarm.diagrams import load_scenario, simulate
-from heavyarm.diagrams.recipe import bed, parts
+from heavyarm.diagrams.recipe import parts, place
 from heavyarm.diagrams.recipe.figure5 import build
-from heavyarm.diagrams.recipe.plant import MOVING_LINKS, PAYLOAD_BODY, URDF, make_model_plant, make_plant
+from heavyarm.diagrams.recipe.machine import make_plant
+from heavyarm.diagrams.recipe.plant import MOVING_LINKS, PAYLOAD_BODY, URDF, make_model_plant
 from heavyarm.systems import compiled as cc
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems.disturbances import DisturbanceParams, DisturbanceSource
@@ -195,7 +196,7 @@ def _held_arm(q, payload_mass, m_model, extra):
     plant.SetPositions(c0, q)
     hold = -plant.CalcGravityGeneralizedForces(c0) + extra
     b.Connect(b.AddSystem(ConstantVectorSource(hold)).get_output_port(), plant.get_actuation_input_port())
-    wrist = bed.add_wrist_sensor(b, plant, plant.get_state_output_port(), m_model, 0.0, DT)
+    wrist = place.add_wrist_sensor(b, plant, plant.get_state_output_port(), m_model, 0.0, DT)
     b.ExportOutput(wrist.F_e, "wrist_raw")
     b.ExportOutput(wrist.F_comp, "wrist_compensated")
     b.ExportOutput(parts.add_force_sensor(b, plant, plant.get_state_output_port(), 0.0, DT), "F_e")
