@@ -71,18 +71,26 @@ class Station:
     actuated: np.ndarray        # indices of [q, v] of the actuated joints in the plant's state
     delays: list                # (measurement delay, its history at rest): parts.set_initial_state
     ahead: tuple = ()           # logged signals computed for the next instant (``shift_ahead``)
+    first: dict = None          # their rows at t = 0, where a plan signal has one (``shift_ahead``)
 
 
-def shift_ahead(signals: dict, names) -> dict:
-    """The logs of ``names`` moved one row later, in place: a signal a discrete loop computes at its
-    event t_n from the plan sample of t_{n+1} (``parts.add_plan``) is logged at t_n but belongs to the
-    state logged at t_{n+1}; its first row is kept.  Then every row k of the run's log holds the
-    state, the reference and the command of the same instant t_k."""
+def shift_ahead(signals: dict, names, first: dict | None = None) -> dict:
+    """The logs of ``names`` moved one row later, in place: a signal sampled at t_n from the plan one
+    period ahead (``parts.add_plan``), or computed at a discrete loop's event t_n from it, is logged at
+    t_n but belongs to the state logged at t_{n+1}.  Row 0 becomes ``first[name]`` where given (the
+    plan at t = 0), else it is kept.  Then every row k of the run's log holds the state, the reference
+    and the command of the same instant t_k."""
     for name in names:
         if name in signals:
             x = signals[name]
             x[1:] = x[:-1].copy()
+            if first and name in first:
+                x[0] = first[name]
     return signals
+
+
+LOGGED_PLAN = ("state_r", "x_r", "F_d")          # the plan's logged ports
+LOGGED_AHEAD = LOGGED_PLAN + ("x_d", "xdot_d")   # logged one period ahead in a discrete loop's diagram
 
 
 def place_plan(s) -> trajectory.PlacePlan:
@@ -288,9 +296,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     plan = parts.add_plan(builder, plan_of(s), s.duration, dt, payload_mass=belief.payload_mass, key=plan_key(s),
                           ahead=not continuous and s.reference_timing == "same_instant")
     # The discrete loops read, at their event t_n, the state the plant has just stepped to, x(t_{n+1}):
-    # they get the plan sample of that instant (parts.add_plan); the logs and the continuous computed
-    # torque, the plan of their own instant.
-    loop_plan = plan.ahead if plan.ahead is not None else plan
+    # they get the plan sample of that instant (parts.add_plan), which the logs then shift by a row; the
+    # continuous computed torque gets the plan of its own instant.
+    loop_plan = plan
     signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     if sensors.enabled:
         signals["state_measured"] = state
@@ -318,4 +326,5 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     diagram.set_name(f"heavyarm_{controller}")
     vmax = np.array([plant.GetJointByName(n).velocity_upper_limits()[0] for n in JOINT_NAMES])
     return Station(diagram, plant, loggers, controller, limits, vmax, plan.rows, parts.actuated_indices(plant),
-                   delays, ("x_d", "xdot_d") if plan.ahead is not None else ())
+                   delays, LOGGED_AHEAD if plan.ahead else (),
+                   {n: parts.plan_row(plan.rows, n) for n in LOGGED_PLAN} if plan.ahead else None)

@@ -211,23 +211,29 @@ def add_plan(builder, plan, duration: float, dt: float, payload_mass: float, key
     ``key``: a hashable description of ``plan`` (None: none); the samples of a plan with the same key,
     duration, period and payload are sampled once per process (every controller of a comparison
     replays the same plan) and shared read-only.
-    ``ahead``: also a second source (``plan_ahead``) replaying the same samples one period ahead, for
-    the discrete loops.  Drake orders a discrete plant and a discrete controller at the same period so
-    that the controller's event at t_n reads the state the plant has just stepped to, x(t_{n+1}), and
-    its command drives the step from there (tests/test_recipe.py, the timing tests): the plan sample of
-    that state is plan(t_{n+1}).  Logged signals and continuous controllers (computed torque, which
-    reads x(t_n) at t_n) use the plan of their own instant.
+    ``ahead``: the source (``plan``) replays the same samples one period ahead, for the discrete
+    loops.  Drake orders a discrete plant and a discrete controller at the same period so that the
+    controller's event at t_n reads the state the plant has just stepped to, x(t_{n+1}), and its command
+    drives the step from there (tests/test_recipe.py, the timing tests): the plan sample of that state
+    is plan(t_{n+1}).  One source serves the loops and the logs: what is logged at t_n from it belongs
+    to row n + 1 of the log (``figure5.shift_ahead``).  Continuous controllers (computed torque, which
+    reads x(t_n) at t_n) get the plan of their own instant (``ahead=False``).
     Returns ports state_r (12: q_r, v_r), a_r (6), x_r, xdot_r, xddot_r (6, task coordinates), F_d (3, N),
-    ``rows`` (the samples, 39 x n) and, with ``ahead``, ``ahead`` (the same ports one period ahead;
-    else ``ahead`` is None).
+    ``rows`` (the samples, 39 x n) and ``ahead`` (True when the ports are one period ahead).
     """
-    trajectory, rows = plan_trajectory(plan, duration, dt, payload_mass, key)
+    trajectory, rows = plan_trajectory(plan, duration, dt, payload_mass, key, ahead=ahead)
     ports = _plan_ports(builder, trajectory, "plan")
-    lead = None
-    if ahead:
-        lead = SimpleNamespace(**_plan_ports(builder, plan_trajectory(plan, duration, dt, payload_mass, key,
-                                                                      ahead=True)[0], "plan_ahead"))
-    return SimpleNamespace(rows=rows, ahead=lead, **ports)
+    return SimpleNamespace(rows=rows, ahead=ahead, **ports)
+
+
+def plan_row(rows, name: str, k: int = 0) -> np.ndarray:
+    """The samples of the plan port ``name`` (``PLAN_LAYOUT``) at knot ``k`` of ``rows``."""
+    start = 0
+    for port, size in PLAN_LAYOUT:
+        if port == name:
+            return np.array(rows[start:start + size, k])
+        start += size
+    raise KeyError(name)
 
 
 def add_force_sensor(builder, plant, state, tau_filter: float, dt: float, noise: float = 0.0, delay_steps: int = 0,

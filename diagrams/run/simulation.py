@@ -153,7 +153,7 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     if progress is not None:
         progress(controller, t_end, T)
     times, signals = read_logs(station.loggers, ctx)
-    shift_ahead(signals, station.ahead)
+    shift_ahead(signals, station.ahead, station.first)
     columns, units = {n: SIGNALS[n][0] for n in signals}, {n: SIGNALS[n][1] for n in signals}
     if "plant_state" in signals:        # a flexible boom: its whole state, and the true tool point
         columns["plant_state"] = tuple(station.plant.GetStateNames(False))
