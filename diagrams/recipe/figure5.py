@@ -199,7 +199,7 @@ def position_law(s, controller: str, compiled: bool = True, friction: bool = Fal
     return SlidingModeController(model, "linear", None, w, dt, "inertia", output_F_p=False, linear_gain=w, **fric)
 
 
-def _add_force_sensing(builder, s, controller, arm, state, loop_plan, law, delays, signals, measure_force, fused):
+def _add_force_sensing(builder, s, controller, arm, state, plan, law, delays, signals, measure_force, fused):
     """The measured force the force loop compares with eq. 25's reference: on the place task the wrist F/T
     sensor compensated with the believed load, the supervisor and the contact logs (``recipe.place``),
     else the force sensor at the payload weld.  Adds the logged signals to ``signals``.
@@ -222,11 +222,11 @@ def _add_force_sensing(builder, s, controller, arm, state, loop_plan, law, delay
                                                       sensors.force_noise, sensors.delay_steps, s.duration,
                                                       [s.seed, 2], delays,
                                                       host=law if fused and state is arm.state else None)
-        F_ref = loop_plan.F_d
+        F_ref = plan.F_d
     return F_ref, F_e, supervisor
 
 
-def _add_control(builder, s, controller, law, state, plan, loop_plan, F_ref, F_e, supervisor, signals):
+def _add_control(builder, s, controller, law, state, plan, F_ref, F_e, supervisor, signals):
     """The controller's command tau_cmd (before the friction compensation): computed torque on the joint
     plan, or the impedance filter (eqs. 12-13), the force loop (eq. 25) and the position loop (eqs.
     14-24) mixed by eq. 26; with the place supervisor wired to the reference it switches.  Adds the
@@ -237,7 +237,7 @@ def _add_control(builder, s, controller, law, state, plan, loop_plan, F_ref, F_e
         if supervisor is not None:      # (the supervisor never switches this controller)
             contact.connect_supervisor(builder, supervisor, state, plan.x_r)
     else:
-        x_d = parts.add_impedance(builder, s.impedance, dt, loop_plan, F_e, F_I=F_ref)
+        x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e, F_I=F_ref)
         if supervisor is not None:
             contact.connect_supervisor(builder, supervisor, state, x_d.x_d)
             if controller in HYBRID:    # the selection switches back: z resumes position control from where it is
@@ -247,7 +247,7 @@ def _add_control(builder, s, controller, law, state, plan, loop_plan, F_ref, F_e
         task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
         # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
         # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
-        carried = None if not task_mixing else loop_plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
+        carried = None if not task_mixing else plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
         position = parts.add_position_loop(builder, law, x_d, state, F_f, carried,
                                            S=supervisor.S if (supervisor is not None and task_mixing) else None)
         if task_mixing:                 # eq. 26 in task space, inside the position loop's update
@@ -298,7 +298,6 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     # The discrete loops read, at their event t_n, the state the plant has just stepped to, x(t_{n+1}):
     # they get the plan sample of that instant (parts.add_plan), which the logs then shift by a row; the
     # continuous computed torque gets the plan of its own instant.
-    loop_plan = plan
     signals = {"state": arm.state, "state_r": plan.state_r, "x_r": plan.x_r, "F_d": plan.F_d}
     if sensors.enabled:
         signals["state_measured"] = state
@@ -308,9 +307,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     if controller != "computed_torque":   # eqs. 14-24, with what a fused update takes in (fused=True)
         F_f_joint = controller in HYBRID and s.force.mixing not in TASK_MIXING
         law = position_law(s, controller, compiled=fused, friction=fused and not F_f_joint)
-    F_ref, F_e, supervisor = _add_force_sensing(builder, s, controller, arm, state, loop_plan, law, delays, signals,
+    F_ref, F_e, supervisor = _add_force_sensing(builder, s, controller, arm, state, plan, law, delays, signals,
                                                 measure_force, fused)
-    tau_cmd = _add_control(builder, s, controller, law, state, plan, loop_plan, F_ref, F_e, supervisor, signals)
+    tau_cmd = _add_control(builder, s, controller, law, state, plan, F_ref, F_e, supervisor, signals)
     if law is None or law.friction is None:     # else the law's update has added it
         tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     tau = parts.add_saturation(builder, limits, tau_cmd)
