@@ -274,3 +274,30 @@ def test_the_paper_diagram_runs_the_specialised_update():
         sim.Initialize()
         loop = st.diagram.GetSubsystemByName("position_loop")
         assert ("_compiled_step.<locals>.step" in loop._step[0].__qualname__) is special, name
+
+
+@settings(max_examples=10, deadline=None)
+@given(SEEDS)
+def test_the_plan_image_of_many_samples_is_each_samples_own(seed):
+    """``compiled.task_reference_many`` (``parts.sample_plan``: the plan's x_r, xdot_r, xddot_r at every
+    control instant) equals ``trajectory.task_reference`` sample by sample, for random joint points,
+    rates and accelerations (a swapped qd/qdd, a missing Jdot qd term or a row mix-up would not); and a
+    sampled plan's rows are the per-sample plan, task image and F_d = m (xddot_r + g z)."""
+    from heavyarm.systems import compiled as cc, trajectory
+    from heavyarm.systems.force import expected_payload_force
+    from heavyarm.diagrams.recipe import parts
+    rng = np.random.default_rng(seed)
+    Q = np.array([random_state(rng)[0] for _ in range(5)])
+    QD, QDD = rng.normal(size=(5, 6)), rng.normal(size=(5, 6))
+    X, XD, XDD = cc.task_reference_many(Q, QD, QDD, True)
+    for k in range(5):
+        x, xd, xdd = trajectory.task_reference(Q[k], QD[k], QDD[k])
+        assert np.allclose(X[k], x, rtol=1e-13, atol=1e-12) and np.allclose(XD[k], xd, rtol=1e-12, atol=1e-12)
+        assert np.allclose(XDD[k], xdd, rtol=1e-12, atol=1e-12)
+    plan = lambda t: (Q[int(round(t / 0.5))], QD[int(round(t / 0.5))], QDD[int(round(t / 0.5))])
+    times, rows = parts.sample_plan(plan, 1.5, 0.5, 300.0)
+    assert rows.shape == (39, 5) and np.allclose(times, 0.5 * np.arange(5))
+    for k in range(5):
+        expect = np.concatenate([*plan(times[k]), *trajectory.task_reference(*plan(times[k])),
+                                 expected_payload_force(XDD[k], 300.0)])
+        assert np.allclose(rows[:, k], expect, rtol=1e-12, atol=1e-12)

@@ -300,9 +300,17 @@ def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
     assert s["speedup_with_warmup"][2] == pytest.approx(statistics.median(
         [(r[1]["wall"] + r[1]["warm"]) / (r[2]["wall"] + r[2]["warm"]) for r in rounds]))
     assert s["runs_per_minute"][2] == pytest.approx(60 * 2 / w[2]["wall"])
+    # runs per CPU-minute: serially this process's CPU; on a cluster the workers' own, warm and since
+    # they started (their import of Drake and their warm-up run come on top of the sweep's runs)
+    assert s["runs_per_cpu_minute"]["serial"] == pytest.approx(60 * 2 / s["serial_cpu"])
+    for n in (1, 2):
+        assert 0 < w[n]["cpu"] < w[n]["cpu_end_to_end"]
+        assert s["runs_per_cpu_minute"][n]["warm"] == pytest.approx(60 * 2 / w[n]["cpu"])
+        assert s["runs_per_cpu_minute"][n]["end_to_end"] < s["runs_per_cpu_minute"][n]["warm"]
     assert s["overhead_per_run"] == pytest.approx((w[1]["wall"] - s["serial"]) / 2)
     text = "\n".join(_sweep_md(json.loads(json.dumps(s))))       # as read back from benchmark.json
     assert f"**{s['speedup'][2]:.2f}x**" in text and "worker warm-up" in text
+    assert f"| 2 workers | {s['runs_per_cpu_minute'][2]['warm']:.1f} | {s['runs_per_cpu_minute'][2]['end_to_end']:.1f} |" in text
     assert f"counted in (what this 2-run sweep of 0.05 s runs costs from a started cluster): " \
            f"{s['speedup_with_warmup'][2]:.2f}x" in text
 

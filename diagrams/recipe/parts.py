@@ -22,11 +22,11 @@ from heavyarm.diagrams.recipe import boom
 from heavyarm.diagrams.recipe.boom import BoomConfig
 from heavyarm.diagrams.recipe.machine import make_plant
 from heavyarm.diagrams.recipe.plant import ArmBody, make_model_plant
-from heavyarm.systems import trajectory
+from heavyarm.systems import compiled
 from heavyarm.systems.actuators import ActuatorDynamics
 from heavyarm.systems.disturbances import DisturbanceParams, DisturbanceSource, JointFriction, symbolic_disturbance
 from heavyarm.systems.kinematics import JOINT_NAMES
-from heavyarm.systems.force import expected_payload_force, force_law_matrix, selection_matrices
+from heavyarm.systems.force import force_law_matrix, selection_matrices
 from heavyarm.systems.impedance import impedance_state_space
 from heavyarm.systems.inclinometer import InclinometerParams
 from heavyarm.systems.sensors import ForceSensor
@@ -153,12 +153,13 @@ def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float 
     """
     n = int(round(duration / dt)) + 2
     times = np.arange(n) * dt
-    rows = np.empty((39, n))
+    joint = np.empty((n, 18))
     for k, t in enumerate(times):
-        q, qd, qdd = plan(t)
-        x, xd, xdd = trajectory.task_reference(q, qd, qdd)
-        rows[:, k] = np.concatenate([q, qd, qdd, x, xd, xdd, expected_payload_force(xdd, payload_mass, g)])
-    return times, rows
+        joint[k, :6], joint[k, 6:12], joint[k, 12:] = plan(t)
+    Q, QD, QDD = (np.ascontiguousarray(joint[:, i:i + 6]) for i in (0, 6, 12))
+    X, XD, XDD = compiled.task_reference_many(Q, QD, QDD, True)     # trajectory.task_reference, every sample
+    F_d = payload_mass * (XDD[:, :3] + np.array([0.0, 0.0, g]))    # force.expected_payload_force, every sample
+    return times, np.ascontiguousarray(np.hstack([joint, X, XD, XDD, F_d]).T)
 
 
 _PLANS: dict = {}        # sampled plans by the key their caller gives (add_plan), the last few kept

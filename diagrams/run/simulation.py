@@ -4,11 +4,12 @@ from __future__ import annotations
 import copy
 import dataclasses
 import functools
+import math
 import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.run.metrics import STORED_DIGITS, stable
 from heavyarm.diagrams.run.result import RunResult
@@ -32,8 +33,8 @@ MONITOR_PERIOD = 0.01       # s between the monitor's checks of the state (a div
 
 class _Monitor:
     """The run's watch: stops a run that diverges and reports progress.  ``check`` runs every
-    ``watch_period(dt)`` of simulated time (``_watch``: a periodic publish event, so Python is called at
-    100 Hz, not after every step as a Simulator monitor is) and checks the plant state (NaN, a joint out
+    ``watch_period(dt)`` of simulated time (``_run_drake`` advances the simulator that far at a time,
+    so Python is called at 100 Hz, not after every step as a Simulator monitor is) and checks the plant state (NaN, a joint out
     of its range, a joint resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s,
     whether the actuators were saturated more than half the time since 1 s."""
 
@@ -46,32 +47,46 @@ class _Monitor:
         self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
         self.plan_q, self.dt = station.plan_rows[:6], dt
         self.ok, self.period = EventStatus.Succeeded(), watch_period(dt)
-        self.on_stop_checks = np.zeros(6)
+        self.on_stop_checks = [0] * 6
         self.stop_limit = int(round(STOP_TIME / self.period))
+        # The checks on plain floats: a 100 Hz call on six joints costs less in Python's own arithmetic
+        # than in numpy's per-call overhead (about 45 us a check in numpy, 6 in floats, on this machine)
+        self._bounds = list(zip(self.lo.tolist(), self.hi.tolist(), (Q_LOWER + ON_STOP).tolist(),
+                                (Q_UPPER - ON_STOP).tolist(), (Q_LOWER + OFF_PLAN).tolist(),
+                                (Q_UPPER - OFF_PLAN).tolist()))
+        self._plan_t = np.ascontiguousarray(self.plan_q.T)       # a plan row per control instant
+        actuated = self.actuated
+        self._pick = None if actuated is None or np.array_equal(actuated, np.arange(12)) else list(actuated)
 
     def check(self, root_context):
         t = root_context.get_time()
-        x = self.plant.GetPositionsAndVelocities(self.ctx)
-        why = self.judge(t, x[self.actuated] if np.isfinite(x).all() else x,
-                         lambda: self.log.FindLog(root_context).data().T)
+        x = self.plant.GetPositionsAndVelocities(self.ctx).tolist()
+        if self._pick is not None and all(map(math.isfinite, x)):
+            x = [x[i] for i in self._pick]
+        why = self.judge(t, x, lambda: self.log.FindLog(root_context).data().T)
         return self.ok if why is None else self._stop(t, why)
 
     def judge(self, t, x, tau_cmd):
-        """None while the run is sound at ``t`` with the actuated state ``x`` (q, v), else why not
-        (``tau_cmd()``: the logged commands so far, rows = samples; read only at a saturation check)."""
-        if not np.isfinite(x).all():
+        """None while the run is sound at ``t`` with the actuated state ``x`` (q, v: a sequence of
+        floats), else why not (``tau_cmd()``: the logged commands so far, rows = samples; read only at a
+        saturation check)."""
+        if not isinstance(x, list):
+            x = np.asarray(x, dtype=float).tolist()
+        if not all(map(math.isfinite, x)):
             return "NaN in the state"
         q = x[:6]
-        bad = np.flatnonzero((q < self.lo) | (q > self.hi))
-        if bad.size:
-            return f"joint {bad[0] + 1} left its range"
-        q_r = self.plan_q[:, min(int(round(t / self.dt)), self.plan_q.shape[1] - 1)]
-        low = (q < Q_LOWER + ON_STOP) & (q_r > Q_LOWER + OFF_PLAN)
-        high = (q > Q_UPPER - ON_STOP) & (q_r < Q_UPPER - OFF_PLAN)
-        self.on_stop_checks = np.where(low | high, self.on_stop_checks + 1, 0)
-        if (self.on_stop_checks > self.stop_limit).any():
-            i = int(np.argmax(self.on_stop_checks))
-            return (f"{JOINT_NAMES[i]} rests on its {'lower' if low[i] else 'upper'} stop, where the "
+        q_r = self._plan_t[min(int(round(t / self.dt)), len(self._plan_t) - 1)].tolist()
+        counts, over = self.on_stop_checks, None
+        for i, (qi, ri, (lo, hi, on_lo, on_hi, plan_lo, plan_hi)) in enumerate(zip(q, q_r, self._bounds)):
+            if qi < lo or qi > hi:
+                return f"joint {i + 1} left its range"
+            low, high = qi < on_lo and ri > plan_lo, qi > on_hi and ri < plan_hi
+            counts[i] = counts[i] + 1 if (low or high) else 0
+            if counts[i] > self.stop_limit and (over is None or counts[i] > counts[over[0]]):
+                over = (i, low)
+        if over is not None:
+            i, low = over
+            return (f"{JOINT_NAMES[i]} rests on its {'lower' if low else 'upper'} stop, where the "
                     f"plan does not go, for {STOP_TIME:g} s")
         if t >= self.next_sat:
             self.next_sat += SATURATION_CHECK
@@ -94,25 +109,6 @@ def watch_period(dt: float) -> float:
     watch's instants add steps of rounding size: a discrete diagram is unchanged, one with continuous
     states (computed_torque's PID) integrates across them, which moves its results at rounding level."""
     return max(1, int(round(MONITOR_PERIOD / dt))) * dt
-
-
-def _finished():
-    return EventStatus.Succeeded()
-
-
-def _watch(period: float):
-    """A LeafSystem whose periodic publish event (every ``period``, from t = 0) returns
-    ``watch.check()``: the run's ``_Monitor`` on the simulator's root context, set by ``simulate``.
-    A status of ReachedTermination ends AdvanceTo at that instant."""
-    from pydrake.systems.framework import LeafSystem
-
-    class Watch(LeafSystem):
-        def __init__(self):
-            super().__init__()
-            self.set_name("watch")
-            self.check = lambda: EventStatus.Succeeded()
-            self.DeclarePeriodicPublishEvent(period, 0.0, lambda context: self.check())
-    return Watch()
 
 
 def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float | None = None,
@@ -170,31 +166,34 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
 
 
 def _run_drake(scenario, controller, progress, meshcat):
-    """Figure 5's Drake diagram under the watch: (times, signals, reason or None, wall [s], station)."""
+    """Figure 5's Drake diagram under the watch: (times, signals, reason or None, wall [s], station).
+
+    The watch is the loop itself: the simulator advances ``watch_period`` at a time and the monitor
+    checks the state between advances, at t = 0, 0.01, 0.02, ... (AdvanceTo ends on the step that
+    reaches the instant, after its publishes and before the next instant's updates: the state a
+    periodic publish event would see there, and the logs end at the instant that stopped the run).
+    No Python system is added to the diagram, so no event of the diagram calls Python for it."""
     T = scenario.duration
     station = build(scenario, controller, meshcat=meshcat)
-    outer = DiagramBuilder()        # figure 5 and the run's watch beside it
-    outer.AddSystem(station.diagram)
-    watch = outer.AddSystem(_watch(watch_period(scenario.time_step)))
-    sim = Simulator(outer.Build())
+    sim = Simulator(station.diagram)
     ctx = sim.get_mutable_context()
     plant_ctx = station.plant.GetMyMutableContextFromRoot(ctx)
     q_start = scenario.trajectory.q_init if station.q_start is None else station.q_start
     set_initial_state(station.plant, plant_ctx, q_start, station.delays, ctx)
     monitor = _Monitor(station, plant_ctx, controller, T, scenario.time_step, progress)
-    watch.check = functools.partial(monitor.check, ctx)
     sim.Initialize()
+    period, advance, check = monitor.period, sim.AdvanceTo, monitor.check
     start = time.perf_counter()
     try:
-        sim.AdvanceTo(T)
+        check(ctx)
+        k = 0
+        while monitor.reason is None and ctx.get_time() < T:
+            k += 1
+            advance(min(k * period, T))
+            check(ctx)
     except RuntimeError as exc:         # a non-finite state reached a Drake call before the monitor saw it
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         monitor.reason = f"the simulation failed ({first[:160]}) at t = {ctx.get_time():.3f} s"
-    finally:
-        # the watch (owned by the C++ diagram) held the monitor and the context, which keep the Simulator
-        # and so the diagram alive: a cycle through C++ that Python's collector cannot see, which kept
-        # every run's diagram, logs and plan copies in memory (20-40 MB a run; a sweep's workers paused)
-        watch.check = _finished
     wall = time.perf_counter() - start
     if progress is not None:
         progress(controller, ctx.get_time(), T)

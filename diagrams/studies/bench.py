@@ -64,6 +64,11 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     scenario = load_scenario(scenario_name)
     rows = {c: {"rtf": [], "anchor_rtf": [], "ratio": []} for c in controllers}
     anchor = anchor_scenario(scenario)
+    where = machine()
+    where["load_before"] = os.getloadavg()
+    if progress:
+        print(f"  on {where['cpu']}, {where['cores']} cores, load {where['load_before'][0]:.2f} "
+              f"(1 min) {where['load_before'][1]:.2f} (5 min)", flush=True)
     realtime_factor(anchor, "computed_torque", measure_force=False, anchor=True)     # warm-up: imports, caches
     rows[ANCHOR_ONE_LOGGER] = {"rtf": [], "anchor_rtf": [], "ratio": []}
     for k in range(repeat):
@@ -78,8 +83,17 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             if progress:
                 print(f"  repeat {k + 1}/{repeat}  {c:<16} {r:6.2f}x real time   anchor {a:6.2f}x   ratio {r / a:.3f}",
                       flush=True)
+    from heavyarm.diagrams.run.simulation import simulate
+    simulate(scenario, controllers[0], duration=0.05)       # warm-up of simulate's own path
+    whole = {}
+    for c in controllers:       # the whole run as a user calls it (issue 24 item 2), paired with the anchor's
+        whole[c] = paired_whole_runs(scenario, c, anchor, repeat)
+        if progress:
+            print(f"  whole run      {c:<16} {whole[c]['cpu_median']:6.2f} s CPU   anchor "
+                  f"{whole[c]['anchor_cpu_median']:6.2f} s   ratio {whole[c]['ratio_median']:.3f}", flush=True)
     result = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-              "scenario": scenario_name, "duration_s": scenario.duration, "repeat": repeat, "machine": machine(),
+              "scenario": scenario_name, "duration_s": scenario.duration, "repeat": repeat, "machine": where,
+              "whole": whole,
               "anchor": "computed_torque without friction compensation, all C++ (InverseDynamicsController, "
                         "TrajectorySource, Saturation, "
                         "SymbolicVectorSystem disturbance, a VectorLogSink per signal), no force sensor",
@@ -118,6 +132,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
             print(f"  sweep throughput: {SWEEP_RUNS} runs of {SWEEP_DURATION:g} s, serially, then on 1 and 2 "
                   "Dask workers", flush=True)
         result["sweep"] = sweep_throughput()
+    where["load_after"] = os.getloadavg()
     return result
 
 
@@ -134,6 +149,9 @@ def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION,
     m = measure_scaling(n_runs=n_runs, duration=duration, workers=(1, 2), rounds=rounds)
     m["runs_per_minute"] = {n: 60.0 * n_runs / w["wall"] for n, w in m["workers"].items()}
     m["runs_per_minute"]["serial"] = 60.0 * n_runs / m["serial"]
+    m["runs_per_cpu_minute"] = {"serial": 60.0 * n_runs / m["serial_cpu"]}
+    for n, w in m["workers"].items():
+        m["runs_per_cpu_minute"][n] = {"warm": 60.0 * n_runs / w["cpu"], "end_to_end": 60.0 * n_runs / w["cpu_end_to_end"]}
     m["load_after"] = os.getloadavg()[0]
     return m
 
@@ -204,6 +222,49 @@ def _cpu_run(scenario, controller, measure_force, anchor=False) -> float:
     return time.process_time() - start
 
 
+def anchor_whole_run(anchor) -> float:
+    """CPU seconds of the anchor's whole run as a user would make it: build the diagram, set the
+    initial state, advance over the scenario, read its logs (``anchor``: its scenario)."""
+    from heavyarm.diagrams.recipe.parts import read_logs
+    start = time.process_time()
+    built = build(anchor, "computed_torque", measure_force=False, separate_loggers=True)
+    sim = Simulator(built.diagram)
+    ctx = sim.get_mutable_context()
+    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx),
+                      anchor.trajectory.q_init if built.q_start is None else built.q_start, built.delays, ctx)
+    sim.Initialize()
+    sim.AdvanceTo(anchor.duration)
+    read_logs(built.loggers, ctx)
+    return time.process_time() - start
+
+
+def whole_run(scenario, controller) -> float:
+    """CPU seconds of ``simulate(scenario, controller)`` as a user calls it: the build, the run under
+    its watch, the logs read, the metrics."""
+    from heavyarm.diagrams.run.simulation import simulate
+    start = time.process_time()
+    simulate(scenario, controller)
+    return time.process_time() - start
+
+
+def paired_whole_runs(scenario, controller, anchor, repeat: int = 3) -> dict:
+    """Whole-run CPU times of ``controller`` (``whole_run``) and of the anchor (``anchor_whole_run``),
+    ``repeat`` pairs run back to back in alternating order (A B, B A, ...): the ratio anchor / run of
+    each pair, and their median, min and max.  Both read the plan this process has already sampled
+    (the benchmark's warm-up samples it), so neither pays for it."""
+    ratios, runs, anchors = [], [], []
+    for k in range(repeat):
+        pair = [None, None]
+        for i in ((0, 1) if k % 2 == 0 else (1, 0)):
+            pair[i] = whole_run(scenario, controller) if i == 0 else anchor_whole_run(anchor)
+        runs.append(pair[0])
+        anchors.append(pair[1])
+        ratios.append(pair[1] / pair[0])
+    return {"ratio_median": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios),
+            "cpu_median": statistics.median(runs), "anchor_cpu_median": statistics.median(anchors),
+            "samples": {"ratio": ratios, "cpu": runs, "anchor_cpu": anchors}}
+
+
 PAIR_CHUNK = 0.25       # s simulated: the grain at which a pair's two runs take turns
 
 
@@ -229,22 +290,30 @@ def paired_realtime_factors(scenario, controller, anchor, chunk: float = PAIR_CH
 
 
 def first_run() -> dict:
-    """CPU seconds of a fresh process simulating 10 ms of ipsmc, with an empty compiled-code cache
-    (the first run after installing: numba compiles ``systems.compiled``) and then with that cache."""
+    """CPU seconds of a fresh process simulating 10 ms of ipsmc: with the package's compiled-code cache
+    as it is installed (``pip install`` writes it: ``systems/precompile.py``), then with an empty cache
+    (what the first run would cost without it: numba compiles every function the run calls) and once
+    more on that cache, now written (a warm start).  ``installed_s - warm_s`` is what the first run
+    after installing costs more than any later one (issue 24 item 4: at most 2 s)."""
     import subprocess
     import sys
     code = ("import time; t = time.process_time(); from heavyarm.diagrams import load_scenario, simulate; "
             "simulate(load_scenario('paper', overrides={'duration': 0.01}), 'ipsmc'); "
             "print(time.process_time() - t)")
-    out = {}
+
+    def once(env) -> float:
+        p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=900)
+        try:
+            return float(p.stdout.strip().splitlines()[-1])
+        except (ValueError, IndexError):
+            return float("nan")
+    clean = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = {"installed_s": once(clean)}
     with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        for key in ("empty_cache_s", "cached_s"):
-            p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
-            try:
-                out[key] = float(p.stdout.strip().splitlines()[-1])
-            except (ValueError, IndexError):
-                out[key] = float("nan")
+        env = {**clean, "NUMBA_CACHE_DIR": cache}
+        out["empty_cache_s"] = once(env)
+        out["warm_s"] = once(env)
+    out["cached_s"] = out["warm_s"]         # the name earlier benchmarks used
     return out
 
 
@@ -273,10 +342,12 @@ def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12, meas
     return sorted(rows, key=lambda r: -r["own_us_per_step"])[:top]
 
 
-TARGETS = (("ipsmc", 0.9), ("power", 0.8), ("sign", 0.8), ("impedance", 0.8))
-"""Issue 15's targets: the median ratio to the anchor of each controller at least this; and the whole
-``heavyarm compare paper`` under COMPARE_TARGET seconds of wall time."""
+TARGETS = (("ipsmc", 0.9), ("power", 0.85), ("sign", 0.85), ("impedance", 0.85))
+"""Issue 24's targets: the median ratio to the anchor of each controller's whole run (``simulate`` under
+its watch, against the anchor's whole run) at least this, every hybrid law and the impedance baseline;
+and the whole ``heavyarm compare paper`` under COMPARE_TARGET seconds of wall time."""
 COMPARE_TARGET = 20.0
+FIRST_RUN_TARGET = 2.0      # s of CPU the first run after installing may cost more than a warm one
 
 
 def check_benchmark_folder(folder: Path) -> list[Path]:
@@ -295,48 +366,79 @@ def write_benchmark(result: dict, folder: Path) -> None:
     write_file(Path(folder) / "benchmark.md", f"<!-- {HTML_MARKER} -->\n" + benchmark_md(result))
 
 
+def _machine_line(r: dict) -> str:
+    m = r["machine"]
+    load = ""
+    if "load_before" in m:
+        b, a = m["load_before"], m.get("load_after", (float("nan"),) * 3)
+        load = f" Load average (1 and 5 min) {b[0]:.2f} / {b[1]:.2f} before, {a[0]:.2f} / {a[1]:.2f} after."
+    return (f"{r['date']}, scenario `{r['scenario']}` ({r['duration_s']:g} s simulated), {r['repeat']} repeats; "
+            f"**{m['cpu']}, {m['cores']} cores**, {m['platform']}; Python {m['python']}, Drake {m['drake']}, "
+            f"commit {m.get('commit', '?')}, numpy {m['numpy']}.{load}")
+
+
 def benchmark_md(r: dict) -> str:
     """The benchmark of ``run_benchmark`` as markdown."""
-    m = r["machine"]
-    lines = ["# heavyarm benchmark", "",
-             f"{r['date']}, scenario `{r['scenario']}` ({r['duration_s']:g} s simulated), {r['repeat']} repeats; "
-             f"{m['cpu']}, {m['cores']} cores, {m['platform']}; Python {m['python']}, Drake {m['drake']}, commit {m.get('commit', '?')}, "
-             f"numpy {m['numpy']}.", "",
-             f"Anchor: {r['anchor']}. Each controller's run is paired with an anchor run: the two simulators "
-             f"take turns, {r.get('pair_chunk_s', PAIR_CHUNK):g} s simulated at a time, each turn's CPU time "
-             "counted to its own run, and the ratio is taken pair by pair.", "",
-             "Real-time factors are simulated seconds per CPU second of the simulation (build excluded).", "",
-             "| controller | real-time factor, median (min-max) | ratio to the anchor, median (min-max) | anchor RTF, median |",
-             "|---|---|---|---|"]
+    lines = ["# heavyarm benchmark", "", _machine_line(r), "",
+             "Every figure is measured on the machine named above, in one run of `heavyarm bench`; ratios are "
+             "taken pair by pair (a controller's run and the anchor's, side by side), so they carry over to "
+             "another machine better than the absolute times do, and the spread over the repeats is given "
+             "beside each median.", "",
+             f"Anchor: {r['anchor']}.", ""]
+    one = r["controllers"].get(ANCHOR_ONE_LOGGER, {}).get("ratio_median")
+    if r.get("whole"):
+        lines += ["## Whole runs (the targets)", "",
+                  "A controller's whole run is `simulate(scenario, controller)` as a user calls it: the build "
+                  "(the plan already sampled in this process), the run under its watch, the logs read and the "
+                  "metrics (eq. 40's check included for the sliding-mode laws). The anchor's whole run builds "
+                  "its diagram, runs it and reads its logs. The two run back to back, in alternating order, "
+                  "CPU time.", "",
+                  "| controller | whole run CPU [s], median | anchor [s], median | ratio to the anchor, median (min-max) | target | met |",
+                  "|---|---|---|---|---|---|"]
+        bounds = dict(TARGETS)
+        for c, w in r["whole"].items():
+            b = bounds.get(c)
+            lines.append(f"| {c} | {w['cpu_median']:.2f} | {w['anchor_cpu_median']:.2f} | {w['ratio_median']:.3f} "
+                         f"({w['ratio_min']:.3f}-{w['ratio_max']:.3f}) | {'>= %g' % b if b else '-'} | "
+                         f"{('yes' if w['ratio_median'] >= b else 'no') if b else '-'} |")
+        lines.append("")
+    lines += ["## The loop alone", "",
+              f"Each controller's `AdvanceTo` over the scenario, no watch, build excluded, paired with an anchor "
+              f"run: the two simulators take turns, {r.get('pair_chunk_s', PAIR_CHUNK):g} s simulated at a time, "
+              "each turn's CPU time counted to its own run. Real-time factors are simulated seconds per CPU "
+              "second.", "",
+              "| controller | real-time factor, median (min-max) | ratio to the anchor, median (min-max) | anchor RTF, median |",
+              "|---|---|---|---|"]
     for c, d in r["controllers"].items():
         lines.append(f"| {c} | {d['rtf_median']:.2f} ({d['rtf_min']:.2f}-{d['rtf_max']:.2f}) | "
                      f"{d['ratio_median']:.3f} ({d['ratio_min']:.3f}-{d['ratio_max']:.3f}) | {d['anchor_rtf_median']:.2f} |")
     lines.append("")
-    if ANCHOR_ONE_LOGGER in r["controllers"]:
+    if one:
         lines += [f"Every diagram but the anchor logs its signals through one VectorLogSink (`parts.add_loggers`); "
                   f"the anchor keeps a sink per signal, as the issue measured it. The row \"{ANCHOR_ONE_LOGGER}\" is "
                   "the anchor's own diagram logged the new way, against the yardstick: the part of every ratio "
                   "that the logging alone makes.", ""]
+    rows = []
+    for c, bound in TARGETS:
+        if r.get("whole") and c in r["whole"]:
+            rows.append((f"{c}: whole run against the anchor's >= {bound:g}", r["whole"][c]["ratio_median"], bound))
     if "compare_wall_s" in r:
         lines += [f"Whole `heavyarm compare {r['scenario']}` (every controller, figures, report, playback, in a "
                   f"fresh process): {r['compare_wall_s']:.1f} s wall (target < {COMPARE_TARGET:g} s)"
                   + (f", {r['compare_cpu_s']:.1f} s CPU over its processes" if "compare_cpu_s" in r else "")
                   + ".", ""]
-    rows = [(f"{c} ratio to the anchor (median of pairs) >= {bound:g}", r["controllers"][c]["ratio_median"], bound)
-            for c, bound in TARGETS if c in r["controllers"]]
-    one = r["controllers"].get(ANCHOR_ONE_LOGGER, {}).get("ratio_median")
-    if rows or "compare_wall_s" in r:
-        lines += ["## Targets", "", "Met against the fixed yardstick (the anchor as the issue measured it). The "
-                  "last column divides by the row \"" + ANCHOR_ONE_LOGGER + "\": the ratio to the anchor logged as "
-                  "the controllers now are (like for like, approximately: the controllers log more signals, "
-                  "so one sink saves them more).", "",
-                  "| target | measured | met | like for like |", "|---|---|---|---|"]
+    f = r.get("first_run") or {}
+    if rows or "compare_wall_s" in r or f:
+        lines += ["## Targets", "", "| target | measured | met |", "|---|---|---|"]
         for text, value, bound in rows:
-            like = f"{value / one:.3f}" if one else "-"
-            lines.append(f"| {text} | {value:.3f} | {'yes' if value >= bound else 'no'} | {like} |")
+            lines.append(f"| {text} | {value:.3f} | {'yes' if value >= bound else 'no'} |")
         if "compare_wall_s" in r:
             lines.append(f"| compare wall time < {COMPARE_TARGET:g} s | {r['compare_wall_s']:.1f} s | "
-                         f"{'yes' if r['compare_wall_s'] < COMPARE_TARGET else 'no'} | - |")
+                         f"{'yes' if r['compare_wall_s'] < COMPARE_TARGET else 'no'} |")
+        if "installed_s" in f:
+            extra = f["installed_s"] - f["warm_s"]
+            lines.append(f"| first run after installing costs at most {FIRST_RUN_TARGET:g} s CPU more than a warm one | "
+                         f"{extra:+.1f} s | {'yes' if extra <= FIRST_RUN_TARGET else 'no'} |")
         lines.append("")
     if r.get("sweep"):
         lines += _sweep_md(r["sweep"])
@@ -354,11 +456,15 @@ def benchmark_md(r: dict) -> str:
                   f"{st['law']:.1f} us |",
                   f"| the rest: SAP step, C++ blocks, loggers, framework | {st['anchor']:.1f} us | {st['rest']:.1f} us |",
                   "", f"({st['note']}.)", ""]
-    if r.get("first_run"):
-        f = r["first_run"]
-        lines += [f"First run after installing (a fresh process simulating 10 ms of ipsmc, CPU): "
-                  f"{f['empty_cache_s']:.1f} s with an empty compiled-code cache (numba compiles "
-                  f"`systems/compiled.py` once and caches it beside the source), {f['cached_s']:.1f} s with it.", ""]
+    if f:
+        if "installed_s" in f:
+            lines += [f"First run (a fresh process simulating 10 ms of ipsmc, CPU): {f['installed_s']:.1f} s with the "
+                      f"compiled-code cache as installed (`pip install` compiles every recorded signature: "
+                      f"`systems/precompile.py`), {f['empty_cache_s']:.1f} s with an empty cache (numba compiles "
+                      f"what the run calls), {f['warm_s']:.1f} s warm.", ""]
+        else:
+            lines += [f"First run after installing (a fresh process simulating 10 ms of ipsmc, CPU): "
+                      f"{f['empty_cache_s']:.1f} s with an empty compiled-code cache, {f['cached_s']:.1f} s with it.", ""]
     for key, title in (("profile_ipsmc", "ipsmc"), ("profile_anchor", "the anchor")):
         if not r.get(key):
             continue
@@ -404,5 +510,15 @@ def _sweep_md(s: dict) -> list[str]:
                   f"{s['duration']:g} s runs costs from a started cluster): {e2:.2f}x "
                   f"({'meets' if e2 >= SWEEP_TARGET else 'below'} the {SWEEP_TARGET:g} target; the warm-up is "
                   "paid once per worker, so a longer sweep tends to the warm figure)."]
+    cpm = s.get("runs_per_cpu_minute")
+    if cpm:
+        c = {str(k): v for k, v in cpm.items()}
+        lines += ["", "Runs per CPU-minute (CPU seconds of the processes that ran them: this one serially; the "
+                  "workers' `time.process_time()` read before and after the sweep, and since each started):", "",
+                  "| | warm | end to end (import, warm-up and sweep) |", "|---|---|---|",
+                  f"| serial | {c['serial']:.1f} | - |"]
+        for n in sorted(w):
+            v = c[str(n)]
+            lines.append(f"| {n} worker{'s' if n > 1 else ''} | {v['warm']:.1f} | {v['end_to_end']:.1f} |")
     lines.append("")
     return lines

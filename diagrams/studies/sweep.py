@@ -498,7 +498,10 @@ def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), con
     ``start`` and ``warm``; the speed-up of n workers over 1 (the median of each round's ratio; and
     ``speedup_with_warmup``, each worker's warm-up added to its sweep's wall) and
     the per-run overhead of the cluster (1-worker wall - serial) / n_runs; ``rounds`` lists each
-    round's walls.
+    round's walls.  CPU seconds too: ``serial_cpu`` (this process over the serial runs) and per worker
+    count ``cpu`` (the workers' CPU over the sweep, warm) and ``cpu_end_to_end`` (the workers' CPU since
+    they started: Python's and Drake's import, the warm-up run, the sweep), read on each worker with
+    ``client.run(time.process_time)``; the scheduler's and this process's share are not counted.
     """
     import statistics
     import tempfile
@@ -509,10 +512,10 @@ def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), con
     run_row(warm_task)
     out = {"n_runs": n_runs, "duration": duration, "workers": {}, "load_before": os.getloadavg()[0], "rounds": []}
     for _ in range(max(1, int(rounds))):
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.process_time()
         for r in runs:
             run_row({"id": r.id, "controller": r.controller, "scenario_yaml": r.scenario_yaml})
-        walls = {"serial": time.perf_counter() - t}
+        walls = {"serial": time.perf_counter() - t, "serial_cpu": time.process_time() - cpu}
         for n in workers:
             t = time.perf_counter()
             client, cluster = start_client(n)
@@ -521,18 +524,24 @@ def measure_scaling(n_runs: int = 20, duration: float = 0.5, workers=(1, 2), con
                 t = time.perf_counter()
                 client.run(run_row, warm_task)          # on every worker, before the timed sweep
                 warm = time.perf_counter() - t
+                cpu_before = sum(client.run(time.process_time).values())    # each worker's CPU since it started
                 with tempfile.TemporaryDirectory() as tmp:
                     done = run_sweep(runs, prepare_folder(Path(tmp) / "s"), client=client)
+                cpu_after = sum(client.run(time.process_time).values())
             finally:
                 client.close()
                 cluster.close()
             walls[n] = {"wall": done.wall_time, "start": start, "warm": warm,
-                        "mean_run_wall": float(np.mean([r["wall_time"] for r in done.rows]))}
+                        "mean_run_wall": float(np.mean([r["wall_time"] for r in done.rows])),
+                        # the workers' CPU over the sweep, and since they started (import, warm-up, sweep)
+                        "cpu": cpu_after - cpu_before, "cpu_end_to_end": cpu_after}
         out["rounds"].append(walls)
     med = statistics.median
     out["serial"] = med([r["serial"] for r in out["rounds"]])
+    out["serial_cpu"] = med([r["serial_cpu"] for r in out["rounds"]])
     for n in workers:
-        out["workers"][n] = {k: med([r[n][k] for r in out["rounds"]]) for k in ("wall", "start", "warm", "mean_run_wall")}
+        out["workers"][n] = {k: med([r[n][k] for r in out["rounds"]])
+                             for k in ("wall", "start", "warm", "mean_run_wall", "cpu", "cpu_end_to_end")}
     if 1 in out["workers"]:
         out["overhead_per_run"] = (out["workers"][1]["wall"] - out["serial"]) / n_runs
         out["speedup"] = {n: med([r[1]["wall"] / r[n]["wall"] for r in out["rounds"]]) for n in workers}

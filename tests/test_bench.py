@@ -1,0 +1,34 @@
+"""The benchmark's whole-run pairs and its targets (issue 24): the ratio is the anchor's CPU over the
+run's, pair by pair, and the report names the machine and judges each target against its bound."""
+import dataclasses
+import statistics
+
+import pytest
+
+from heavyarm.diagrams.scenario import load_scenario
+from heavyarm.diagrams.studies import bench
+
+
+def test_whole_run_pairs_divide_the_anchor_by_the_run_pair_by_pair():
+    s = dataclasses.replace(load_scenario("paper"), duration=0.05)
+    w = bench.paired_whole_runs(s, "impedance", bench.anchor_scenario(s), repeat=3)
+    cpu, anchor, ratio = w["samples"]["cpu"], w["samples"]["anchor_cpu"], w["samples"]["ratio"]
+    assert len(ratio) == 3 and all(c > 0 for c in cpu + anchor)
+    assert ratio == pytest.approx([a / c for a, c in zip(anchor, cpu)])       # not run / anchor
+    assert w["ratio_median"] == pytest.approx(statistics.median(ratio))
+    assert w["ratio_min"] == min(ratio) and w["ratio_max"] == max(ratio)
+
+
+def test_the_report_names_the_machine_and_judges_each_target_by_its_own_bound():
+    whole = {c: {"cpu_median": 1.0, "anchor_cpu_median": r, "ratio_median": r, "ratio_min": r, "ratio_max": r}
+             for c, r in (("ipsmc", 0.89), ("power", 0.86), ("sign", 0.84), ("impedance", 0.95))}
+    r = {"date": "d", "scenario": "paper", "duration_s": 10.0, "repeat": 3, "anchor": "a", "controllers": {},
+         "whole": whole, "first_run": {"installed_s": 3.0, "empty_cache_s": 20.0, "warm_s": 1.5, "cached_s": 1.5},
+         "machine": {"cpu": "AMD EPYC 7B13", "cores": 2, "platform": "p", "python": "3", "drake": "1",
+                     "numpy": "2", "load_before": (0.5, 0.4, 0.3), "load_after": (1.5, 1.0, 0.5)}}
+    text = bench.benchmark_md(r)
+    assert "**AMD EPYC 7B13, 2 cores**" in text and "0.50 / 0.40 before, 1.50 / 1.00 after" in text
+    assert "| ipsmc: whole run against the anchor's >= 0.9 | 0.890 | no |" in text       # 0.9, not 0.85
+    assert "| power: whole run against the anchor's >= 0.85 | 0.860 | yes |" in text
+    assert "| sign: whole run against the anchor's >= 0.85 | 0.840 | no |" in text
+    assert "| first run after installing costs at most 2 s CPU more than a warm one | +1.5 s | yes |" in text
