@@ -32,3 +32,21 @@ def test_the_report_names_the_machine_and_judges_each_target_by_its_own_bound():
     assert "| power: whole run against the anchor's >= 0.85 | 0.860 | yes |" in text
     assert "| sign: whole run against the anchor's >= 0.85 | 0.840 | no |" in text
     assert "| first run after installing costs at most 2 s CPU more than a warm one | +1.5 s | yes |" in text
+
+
+def test_the_watched_loop_in_turns_checks_the_same_instants_as_one_advance():
+    """``advance_watched`` called in chunks (as the benchmark times it) checks at t = 0, 0.01, ... once
+    each, as one call to the end does (a chunk boundary checked twice, or an instant skipped, would not)."""
+    from heavyarm.diagrams.run.simulation import _Monitor, advance_watched
+    s = dataclasses.replace(load_scenario("paper"), duration=0.1)
+    seen = {}
+    for chunks in ((0.1,), (0.03, 0.05, 0.1)):
+        sim, station = bench._simulator(s, "impedance", True, station=True)
+        m = _Monitor(station, station.plant.GetMyContextFromRoot(sim.get_context()), "impedance", 0.1, 0.001, None)
+        times, check = [], m.check
+        m.check = lambda ctx: (times.append(round(ctx.get_time(), 9)), check(ctx))[1]
+        for until in chunks:
+            advance_watched(sim, m, until)
+        seen[chunks] = times
+    assert seen[(0.1,)] == [round(0.01 * k, 9) for k in range(11)]
+    assert seen[(0.03, 0.05, 0.1)] == seen[(0.1,)]

@@ -182,15 +182,9 @@ def _run_drake(scenario, controller, progress, meshcat):
     set_initial_state(station.plant, plant_ctx, q_start, station.delays, ctx)
     monitor = _Monitor(station, plant_ctx, controller, T, scenario.time_step, progress)
     sim.Initialize()
-    period, advance, check = monitor.period, sim.AdvanceTo, monitor.check
     start = time.perf_counter()
     try:
-        check(ctx)
-        k = 0
-        while monitor.reason is None and ctx.get_time() < T:
-            k += 1
-            advance(min(k * period, T))
-            check(ctx)
+        advance_watched(sim, monitor, T)
     except RuntimeError as exc:         # a non-finite state reached a Drake call before the monitor saw it
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         monitor.reason = f"the simulation failed ({first[:160]}) at t = {ctx.get_time():.3f} s"
@@ -200,6 +194,23 @@ def _run_drake(scenario, controller, progress, meshcat):
     times, signals = read_logs(station.loggers, ctx)
     shift_ahead(signals, station.ahead, station.first)
     return times, signals, monitor.reason, wall, station
+
+
+def advance_watched(sim, monitor, until: float) -> None:
+    """Advances ``sim`` to ``until`` under ``monitor`` (``_run_drake``): at t = 0 a check, then an
+    advance to the next instant k ``monitor.period`` of the watch's grid (or to ``until``, if sooner)
+    and a check, and so on, stopping at the check that finds a reason (``monitor.reason``).  Called
+    again with a later ``until``, it goes on from where it stopped (the benchmark times it in turns)."""
+    ctx = sim.get_context()
+    period, advance, check = monitor.period, sim.AdvanceTo, monitor.check
+    t = ctx.get_time()
+    k = int(math.floor(t / period + 1e-9))
+    if t == 0.0:
+        check(ctx)
+    while monitor.reason is None and ctx.get_time() < until:
+        k += 1
+        advance(min(k * period, until))
+        check(ctx)
 
 
 def _run_mujoco(scenario, controller, progress):

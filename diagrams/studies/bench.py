@@ -197,13 +197,35 @@ def step_profile(scenario, repeat: int = 3) -> dict:
         rows["law"].append(1e6 * spent["law"] / n)
     out = {k: statistics.median(v) for k, v in rows.items()}
     out["rest"] = out["ipsmc"] - out["callback"]
+    out["watch"] = statistics.median(watch_cost(scenario) for _ in range(repeat))
     out["note"] = ("the timers add about 1 us to each timed call; the anchor has no Python system in its loop")
     return out
 
 
-def _simulator(scenario, controller, measure_force, anchor=False) -> Simulator:
+def watch_cost(scenario, controller: str = "ipsmc", chunk: float | None = None) -> float:
+    """CPU microseconds per step that ``simulate``'s watch adds to the loop: the same diagram advanced
+    bare and under the watch (``simulation.advance_watched``: 10 ms at a time with a check between),
+    the two taking turns ``chunk`` simulated seconds at a time."""
+    from heavyarm.diagrams.run.simulation import _Monitor, advance_watched
+    sims = [_simulator(scenario, controller, True, station=True) for _ in range(2)]
+    (bare, _), (watched, station) = sims
+    ctx = watched.get_context()
+    monitor = _Monitor(station, station.plant.GetMyContextFromRoot(ctx), controller, scenario.duration,
+                       scenario.time_step, None)
+    spent, t, k, chunk = [0.0, 0.0], 0.0, 0, chunk or PAIR_CHUNK
+    while t < scenario.duration - 1e-12:
+        t = min(t + chunk, scenario.duration)
+        for i in ((0, 1) if k % 2 == 0 else (1, 0)):
+            start = time.process_time()
+            bare.AdvanceTo(t) if i == 0 else advance_watched(watched, monitor, t)
+            spent[i] += time.process_time() - start
+        k += 1
+    return 1e6 * (spent[1] - spent[0]) / (scenario.duration / scenario.time_step)
+
+
+def _simulator(scenario, controller, measure_force, anchor=False, station=False):
     """The initialized simulator of ``controller`` on ``scenario`` (the fast diagram; ``anchor``: with
-    the yardstick's logger per signal)."""
+    the yardstick's logger per signal); with ``station``, (simulator, the built station)."""
     built = build(scenario, controller, measure_force=measure_force, separate_loggers=anchor)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
@@ -211,7 +233,7 @@ def _simulator(scenario, controller, measure_force, anchor=False) -> Simulator:
                       scenario.trajectory.q_init if built.q_start is None else built.q_start,
                       built.delays, ctx)
     sim.Initialize()
-    return sim
+    return (sim, built) if station else sim
 
 
 def _cpu_run(scenario, controller, measure_force, anchor=False) -> float:
@@ -455,6 +477,8 @@ def benchmark_md(r: dict) -> str:
                   f"| of which the compiled law of eqs. 14-26, friction compensation and sensor filter | - | "
                   f"{st['law']:.1f} us |",
                   f"| the rest: SAP step, C++ blocks, loggers, framework | {st['anchor']:.1f} us | {st['rest']:.1f} us |",
+                  *([f"| `simulate`'s watch on top (a check every 10 ms, per step) | - | {st['watch']:.1f} us |"]
+                    if "watch" in st else []),
                   "", f"({st['note']}.)", ""]
     if f:
         if "installed_s" in f:
