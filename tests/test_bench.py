@@ -50,3 +50,13 @@ def test_the_watched_loop_in_turns_checks_the_same_instants_as_one_advance():
         seen[chunks] = times
     assert seen[(0.1,)] == [round(0.01 * k, 9) for k in range(11)]
     assert seen[(0.03, 0.05, 0.1)] == seen[(0.1,)]
+
+
+def test_each_part_left_out_is_a_share_of_the_step_as_built():
+    """``step_parts``: every variant runs the whole scenario (its CPU per step is the run's over its
+    steps) and each share is 1 - (step without the part) / (step as built)."""
+    s = dataclasses.replace(load_scenario("paper"), duration=0.05)
+    p = bench.step_parts(s, repeat=1)
+    assert set(p) == {"as_built", *bench.STEP_PARTS, "share"} and all(p[k] > 0 for k in bench.STEP_PARTS)
+    for k in bench.STEP_PARTS:
+        assert p["share"][k] == pytest.approx(1.0 - p[k] / p["as_built"])

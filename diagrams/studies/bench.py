@@ -19,6 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from heavyarm.diagrams.recipe.figure5 import CONTROLLERS, build
@@ -106,6 +107,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     result["profile_ipsmc"] = profile("ipsmc", scenario)
     result["profile_anchor"] = profile("computed_torque", anchor, measure_force=False, anchor=True)
     result["step"] = step_profile(scenario, repeat=max(1, min(repeat, 3)))
+    result["step_parts"] = step_parts(scenario, repeat=max(1, min(repeat, 2)))
     result["first_run"] = first_run()
     if compare_wall:
         import subprocess
@@ -154,6 +156,77 @@ def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION,
         m["runs_per_cpu_minute"][n] = {"warm": 60.0 * n_runs / w["cpu"], "end_to_end": 60.0 * n_runs / w["cpu_end_to_end"]}
     m["load_after"] = os.getloadavg()[0]
     return m
+
+
+STEP_PARTS = {
+    "reaction_not_read": "the weld's reaction not read (the load at rest instead)",
+    "reaction_not_converted": "the reaction evaluated but not converted to Python (EvalAbstract)",
+    "impedance_and_force_loop_out": "the impedance filter and force loop's five C++ blocks left out (x_d = x_r, F_f = F_d)",
+}
+"""What ``step_parts`` leaves out of ipsmc's paper diagram, one at a time: each an upper bound on what
+doing that part another way could save (the physics changes, so the result is a cost, not a run)."""
+
+
+def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
+    """What parts of ipsmc's step cost, by leaving each out (``STEP_PARTS``): the diagram as built and
+    one diagram per part left out, all advancing by turns ``chunk`` simulated seconds at a time (in
+    alternating order); CPU us per step (medians over ``repeat``), and each part's share of the step
+    as built.  The parts are left out by replacing, while the diagram is built, the position loop's
+    step closure (the reaction read) or ``parts.add_impedance`` and ``parts.add_force_loop``."""
+    import types
+    from heavyarm.diagrams.recipe import parts
+    from heavyarm.systems import compiled as cc
+    from heavyarm.systems.sliding_mode import SlidingModeController
+    make_step, add_impedance, add_force_loop = (SlidingModeController._compiled_step, parts.add_impedance,
+                                                parts.add_force_loop)
+    zero3 = np.zeros(3)
+
+    def step_without(read):
+        def make(self):
+            P, update, inputs, rest = self._P, cc.update, self._packed.Eval, self.at_rest()
+            F = np.array(rest)      # a constant force where the reaction was: its cost is what is measured
+            evaluate = self._reaction.EvalAbstract
+
+            def step(context, state):
+                if read:
+                    evaluate(context)
+                update(P, inputs(context), F, zero3, state.get_mutable_value(0), state.get_mutable_value(1), True)
+            return step
+        return make
+
+    def build_variant(kind):
+        try:
+            if kind == "reaction_not_read":
+                SlidingModeController._compiled_step = step_without(False)
+            elif kind == "reaction_not_converted":
+                SlidingModeController._compiled_step = step_without(True)
+            elif kind == "impedance_and_force_loop_out":
+                parts.add_impedance = lambda builder, config, dt, plan, F_e, F_I=None: types.SimpleNamespace(
+                    x_d=plan.x_r, xdot_d=plan.xdot_r, xddot_d=plan.xddot_r, offset=None)
+                parts.add_force_loop = lambda builder, K_fp, F_d, F_e: F_d
+            return _simulator(scenario, "ipsmc", True)        # its initialization builds the step closure
+        finally:
+            SlidingModeController._compiled_step, parts.add_impedance, parts.add_force_loop = (
+                make_step, add_impedance, add_force_loop)
+
+    kinds = ["as_built", *STEP_PARTS]
+    chunk, n = chunk or PAIR_CHUNK, scenario.duration / scenario.time_step
+    per_step = {k: [] for k in kinds}
+    for _ in range(repeat):
+        sims = {k: build_variant(k) for k in kinds}
+        spent, t, turn = dict.fromkeys(kinds, 0.0), 0.0, 0
+        while t < scenario.duration - 1e-12:
+            t = min(t + chunk, scenario.duration)
+            for k in (kinds if turn % 2 == 0 else kinds[::-1]):
+                start = time.process_time()
+                sims[k].AdvanceTo(t)
+                spent[k] += time.process_time() - start
+            turn += 1
+        for k in kinds:
+            per_step[k].append(1e6 * spent[k] / n)
+    out = {k: statistics.median(v) for k, v in per_step.items()}
+    out["share"] = {k: 1.0 - out[k] / out["as_built"] for k in STEP_PARTS}
+    return out
 
 
 def step_profile(scenario, repeat: int = 3) -> dict:
@@ -480,6 +553,16 @@ def benchmark_md(r: dict) -> str:
                   *([f"| `simulate`'s watch on top (a check every 10 ms, per step) | - | {st['watch']:.1f} us |"]
                     if "watch" in st else []),
                   "", f"({st['note']}.)", ""]
+    if r.get("step_parts"):
+        sp = r["step_parts"]
+        lines += ["What parts of ipsmc's step cost, each left out in turn (`step_parts`: every variant advancing "
+                  "by turns with the diagram as built; an upper bound on what doing the part another way could "
+                  "save, since leaving it out changes the physics):", "",
+                  "| left out | us a step | share of the step as built |", "|---|---|---|",
+                  f"| nothing (as built) | {sp['as_built']:.1f} | - |"]
+        for k, text in STEP_PARTS.items():
+            lines.append(f"| {text} | {sp[k]:.1f} | {100 * sp['share'][k]:.1f} % |")
+        lines.append("")
     if f:
         if "installed_s" in f:
             lines += [f"First run (a fresh process simulating 10 ms of ipsmc, CPU): {f['installed_s']:.1f} s with the "
