@@ -59,7 +59,7 @@ def is_report(folder: Path) -> bool:
 
 def _is_own_file(path: Path) -> bool:
     """True when the file's head carries the generator mark, as written in a page or as a JSON string
-    (``bench.write_benchmark``'s benchmark.json holds it as ``"generator": "<meta name=\\"...``)."""
+    (``bench_md.write_benchmark``'s benchmark.json holds it as ``"generator": "<meta name=\\"...``)."""
     import json
     try:
         with open(path, "rb") as f:

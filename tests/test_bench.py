@@ -6,7 +6,7 @@ import statistics
 import pytest
 
 from heavyarm.diagrams.scenario import load_scenario
-from heavyarm.diagrams.studies import bench
+from heavyarm.diagrams.studies import bench, bench_md
 
 
 def test_whole_run_pairs_divide_the_anchor_by_the_run_pair_by_pair():
@@ -26,7 +26,7 @@ def test_the_report_names_the_machine_and_judges_each_target_by_its_own_bound():
          "whole": whole, "first_run": {"installed_s": 3.0, "empty_cache_s": 20.0, "warm_s": 1.5, "cached_s": 1.5},
          "machine": {"cpu": "AMD EPYC 7B13", "cores": 2, "platform": "p", "python": "3", "drake": "1",
                      "numpy": "2", "load_before": (0.5, 0.4, 0.3), "load_after": (1.5, 1.0, 0.5)}}
-    text = bench.benchmark_md(r)
+    text = bench_md.benchmark_md(r)
     assert "**AMD EPYC 7B13, 2 cores**" in text and "0.50 / 0.40 before, 1.50 / 1.00 after" in text
     assert "| ipsmc: whole run against the anchor's >= 0.9 | 0.890 | no |" in text       # 0.9, not 0.85
     assert "| power: whole run against the anchor's >= 0.85 | 0.860 | yes |" in text

@@ -208,7 +208,7 @@ def test_runs_on_two_processes_equal_the_runs_one_by_one():
 def test_the_benchmark_rewrites_its_own_files_and_keeps_foreign_ones(tmp_path):
     """benchmark.json carries the generator mark as a JSON string: a second benchmark into the same
     folder replaces both files; a foreign benchmark.json is refused and left alone."""
-    from heavyarm.diagrams.studies.bench import check_benchmark_folder, write_benchmark
+    from heavyarm.diagrams.studies.bench_md import check_benchmark_folder, write_benchmark
     from heavyarm.diagrams.output import OutputError
     r = {"date": "d", "scenario": "paper", "duration_s": 1.0, "repeat": 1, "anchor": "a", "controllers": {},
          "machine": {"cpu": "c", "cores": 2, "platform": "p", "python": "3", "drake": "1", "numpy": "2"}}

@@ -290,7 +290,8 @@ def test_bench_sweep_throughput_on_real_clusters_of_one_and_two_workers():
     speed-up the median of each round's ratio (a speed-up inverted, taken from the wrong pair, or from
     one round only, would not match), and each worker's warm-up is timed apart from the sweep."""
     import statistics
-    from heavyarm.diagrams.studies.bench import _sweep_md, sweep_throughput
+    from heavyarm.diagrams.studies.bench import sweep_throughput
+    from heavyarm.diagrams.studies.bench_md import _sweep_md
     s = sweep_throughput(n_runs=2, duration=0.05, rounds=2)
     w, rounds = s["workers"], s["rounds"]
     assert set(w) == {1, 2} and len(rounds) == 2 and all(w[n]["wall"] > 0 and w[n]["warm"] > 0 for n in w)

@@ -246,7 +246,8 @@ def _bench(args) -> int:
         raise UsageError(f"--out = {out}: exists and is not a folder")
     if not out.exists() and not out.parent.is_dir():
         raise UsageError(f"--out = {out}: its parent folder does not exist")
-    from heavyarm.diagrams.studies.bench import benchmark_md, check_benchmark_folder, run_benchmark, write_benchmark
+    from heavyarm.diagrams.studies.bench import run_benchmark
+    from heavyarm.diagrams.studies.bench_md import benchmark_md, check_benchmark_folder, write_benchmark
     if out.is_dir():
         check_benchmark_folder(out)      # before the work: never over a file heavyarm did not write
     else:
