@@ -58,13 +58,9 @@ def agreement(scenario_name: str = "paper", controller: str = "ipsmc", duration:
     return {key: {"max": float(np.max(v)), "median": float(np.median(v))} for key, v in diffs.items()}
 
 
-def main() -> None:
+if __name__ == "__main__":
     r = agreement()
     print("F_e (the weld's reaction, rotated into the world) against m (a_com - g), relative to the load,")
     print("paper with ipsmc, 2 s, every step after the fifth:")
     for key, text in (("pre", "kinematics at the state before the step"), ("post", "at the state after it")):
         print(f"  {text:42s} max {r[key]['max']:.2e}, median {r[key]['median']:.2e}")
-
-
-if __name__ == "__main__":
-    main()
