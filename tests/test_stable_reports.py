@@ -155,3 +155,27 @@ def test_the_diagram_svg_carries_no_running_element_ids():
     import pathlib
     committed = pathlib.Path(__file__).parents[1] / "reports" / "paper" / "figures" / "diagram_ipsmc.svg"
     assert b' id="edge' not in committed.read_bytes()
+
+
+def test_the_diagram_text_is_the_same_after_any_number_of_earlier_builds():
+    """Drake names a diagram's nodes by system ids that count every system the process built before
+    (the committed SVG said s284 where a process with two fewer earlier systems says s278), and lists
+    the edges in no fixed order: ``stable_dot`` numbers the ids in their order of appearance and sorts
+    the edges, so the same diagram is the same text; every label, port and edge is kept (the text with
+    ids blanked and lines sorted equals Drake's own)."""
+    import re
+    from heavyarm.diagrams.recipe.figure5 import build
+    from heavyarm.diagrams.report.diagram import diagram_graphviz
+    from heavyarm.diagrams.scenario import load_scenario
+    s = load_scenario("paper")
+    first = diagram_graphviz(s, "ipsmc")
+    for _ in range(3):
+        build(s, "impedance")           # systems built in between move Drake's ids on
+    raw = build(s, "ipsmc", fused=False).diagram.GetGraphvizString(max_depth=1)
+    again = diagram_graphviz(s, "ipsmc")
+    assert again == first and raw != first
+    assert first.startswith("digraph _0 {")
+
+    def blank(text):
+        return sorted(re.sub(r"(?<![A-Za-z0-9_])(_|s|cluster)\d+(?![0-9])", r"\1#", text).split("\n"))
+    assert blank(first) == blank(raw)

@@ -18,7 +18,34 @@ def diagram_graphviz(scenario, controller: str, max_depth: int = 1) -> str:
     filter and the friction compensation each drawn as its own block); the fused diagram that runs
     computes the same equations in fewer callbacks and gives the same results (tests/test_compiled.py).
     """
-    return build(scenario, controller, fused=False).diagram.GetGraphvizString(max_depth=max_depth)
+    return stable_dot(build(scenario, controller, fused=False).diagram.GetGraphvizString(max_depth=max_depth))
+
+
+_SYSTEM_ID = re.compile(r"(?<![A-Za-z0-9_])(_|s|cluster)(\d+)(?![0-9])")
+
+
+def stable_dot(text: str) -> str:
+    """``text`` (GetGraphvizString's) with Drake's system ids numbered in their order of appearance.
+    Drake names each system's node by its unique id (``s284``, ``cluster366diagram``, ``digraph _366``),
+    which counts every system the process has built so far: the same diagram drawn after a different
+    number of earlier runs would be another file.  Only the ids that name a node or a cluster of this
+    text are renumbered; the picture is the same.  The edges, which Drake writes in the order of an
+    unordered container, are sorted in place, so the text is the same from one process to the next."""
+    known = set(re.findall(r"^s(\d+) \[", text, re.M) + re.findall(r"cluster(\d+)diagram", text)
+                + re.findall(r"^digraph _(\d+)", text, re.M))
+    order: dict[str, str] = {}
+    for m in _SYSTEM_ID.finditer(text):
+        if m.group(2) in known and m.group(2) not in order:
+            order[m.group(2)] = str(len(order))
+    text = _SYSTEM_ID.sub(lambda m: m.group(1) + order[m.group(2)] if m.group(2) in order else m.group(0), text)
+    lines = text.split("\n")       # and the edges, which Drake lists in no fixed order, sorted where they stand
+    edges = [i for i, line in enumerate(lines) if _EDGE.match(line)]
+    for i, line in zip(edges, sorted(lines[i] for i in edges)):
+        lines[i] = line
+    return "\n".join(lines)
+
+
+_EDGE = re.compile(r"^s\d+:y\d+:e -> s\d+:u\d+:w$")
 
 
 def render(dot_text: str, fmt: str = "svg") -> bytes | None:
