@@ -7,7 +7,7 @@ run compiles it):
   ``task_kinematics``       = ``kinematics.task_kinematics`` (y, J_y)
   ``solve_task_jacobian``   = ``kinematics.solve_task_jacobian``
   ``task_hessian_bilinear`` = ``kinematics.task_hessian_bilinear``
-  ``task_reference_many``   = ``trajectory.task_reference`` at every sample of a plan
+  ``task_reference_parts_many`` = y, J_y and Jdot_y qd of ``trajectory.task_reference`` at every sample
   ``reaching``              = ``reaching_laws.make_reaching_law`` (ipsmc, power, sign, linear) with
                               the unit boundary of ``sliding_mode.unit_scales`` folded in
   ``inverse_dynamics``      = Drake's CalcInverseDynamics - CalcGravityGeneralizedForces on the
@@ -79,22 +79,21 @@ def task_kinematics_many(Q, tool):
 
 
 @njit(cache=True)
-def task_reference_many(Q, QD, QDD, tool):
-    """``trajectory.task_reference`` at every row of Q, QD, QDD (n, 6, C-contiguous): (X, XD, XDD),
-    x_r = y(q), xdot_r = J_y qd, xddot_r = J_y qdd + Jdot_y(q, qd) qd (the plan's task image, sampled
-    once per plan: ``parts.sample_plan``)."""
+def task_reference_parts_many(Q, QD, tool):
+    """The parts of ``trajectory.task_reference`` at every row of Q, QD (n, 6, C-contiguous): (Y, J, H)
+    with y(q), J_y(q) and Jdot_y(q, qd) qd, as ``task_kinematics`` and ``task_hessian_bilinear`` give
+    them; the products J_y qd and J_y qdd are left to numpy, as the per-sample function computes them
+    (``parts.sample_plan``: the same numbers, bit for bit)."""
     n = Q.shape[0]
-    X, XD, XDD = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
+    Y, Js, H = np.empty((n, 6)), np.empty((n, 6, 6)), np.empty((n, 6))
     for k in range(n):
         y, J = task_kinematics(Q[k], tool)
         h = task_hessian_bilinear(Q[k], QD[k], QD[k], tool)
         for i in range(6):
-            a, b = 0.0, 0.0
+            Y[k, i], H[k, i] = y[i], h[i]
             for j in range(6):
-                a += J[i, j] * QD[k, j]
-                b += J[i, j] * QDD[k, j]
-            X[k, i], XD[k, i], XDD[k, i] = y[i], a, b + h[i]
-    return X, XD, XDD
+                Js[k, i, j] = J[i, j]
+    return Y, Js, H
 
 
 @njit(cache=True)

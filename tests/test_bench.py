@@ -35,27 +35,41 @@ def test_the_report_names_the_machine_and_judges_each_target_by_its_own_bound():
 
 
 def test_the_watched_loop_in_turns_checks_the_same_instants_as_one_advance():
-    """``advance_watched`` called in chunks (as the benchmark times it) checks at t = 0, 0.01, ... once
-    each, as one call to the end does (a chunk boundary checked twice, or an instant skipped, would not)."""
+    """``advance_watched`` checks at the instants a periodic event of 10 ms fires, k * 0.01 <= T, each
+    once, whether called once to the end or in chunks that end between instants (as the benchmark
+    calls it): for T = 0.1 the eleven instants 0 ... 0.1, for T = 0.35 the 35 instants 0 ... 0.34
+    (35 * 0.01 is just above 0.35 in floating point, so no event fires at 0.35; a check at the end of
+    the run, or at a chunk's end, or an instant checked twice or skipped, would not match)."""
     from heavyarm.diagrams.run.simulation import _Monitor, advance_watched
-    s = dataclasses.replace(load_scenario("paper"), duration=0.1)
     seen = {}
-    for chunks in ((0.1,), (0.03, 0.05, 0.1)):
+    for T, chunks in ((0.1, (0.1,)), (0.1, (0.03, 0.035, 0.05, 0.1)), (0.35, (0.35,)), (0.35, (0.035, 0.2, 0.35))):
+        s = dataclasses.replace(load_scenario("paper"), duration=T)
         sim, station = bench._simulator(s, "impedance", True, station=True)
-        m = _Monitor(station, station.plant.GetMyContextFromRoot(sim.get_context()), "impedance", 0.1, 0.001, None)
+        m = _Monitor(station, station.plant.GetMyContextFromRoot(sim.get_context()), "impedance", T, 0.001, None)
         times, check = [], m.check
-        m.check = lambda ctx: (times.append(round(ctx.get_time(), 9)), check(ctx))[1]
+        m.check = lambda ctx: (times.append(ctx.get_time()), check(ctx))[1]
         for until in chunks:
             advance_watched(sim, m, until)
-        seen[chunks] = times
-    assert seen[(0.1,)] == [round(0.01 * k, 9) for k in range(11)]
-    assert seen[(0.03, 0.05, 0.1)] == seen[(0.1,)]
+        assert sim.get_context().get_time() == T
+        seen[T, chunks] = times
+    assert seen[0.1, (0.1,)] == [k * 0.01 for k in range(11)] == seen[0.1, (0.03, 0.035, 0.05, 0.1)]
+    assert seen[0.35, (0.35,)] == [k * 0.01 for k in range(35)] == seen[0.35, (0.035, 0.2, 0.35)]
 
 
 def test_each_part_left_out_is_a_share_of_the_step_as_built():
-    """``step_parts``: every variant runs the whole scenario (its CPU per step is the run's over its
-    steps) and each share is 1 - (step without the part) / (step as built)."""
+    """``step_parts``: each variant really leaves its part out (the impedance filter's and force loop's
+    blocks absent from the diagram; the position loop running the step without the reaction's
+    conversion), every variant runs the whole scenario, and each share is 1 - (step without the part)
+    / (step as built)."""
     s = dataclasses.replace(load_scenario("paper"), duration=0.05)
+    for kind in ("as_built", *bench.STEP_PARTS):
+        diagram = bench.step_part_simulator(s, kind).get_system()
+        names = {x.get_name() for x in diagram.GetSystems()}
+        step = diagram.GetSubsystemByName("position_loop")._step[0].__qualname__
+        assert ({"impedance", "force_loop"} <= names) is (kind != "impedance_and_force_loop_out"), kind
+        assert ("step_without_the_reaction" in step) is kind.startswith("reaction"), (kind, step)
+    from heavyarm.systems.sliding_mode import SlidingModeController
+    assert "step_without" not in SlidingModeController._compiled_step.__qualname__     # put back
     p = bench.step_parts(s, repeat=1)
     assert set(p) == {"as_built", *bench.STEP_PARTS, "share"} and all(p[k] > 0 for k in bench.STEP_PARTS)
     for k in bench.STEP_PARTS:

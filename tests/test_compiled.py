@@ -279,25 +279,45 @@ def test_the_paper_diagram_runs_the_specialised_update():
 @settings(max_examples=10, deadline=None)
 @given(SEEDS)
 def test_the_plan_image_of_many_samples_is_each_samples_own(seed):
-    """``compiled.task_reference_many`` (``parts.sample_plan``: the plan's x_r, xdot_r, xddot_r at every
-    control instant) equals ``trajectory.task_reference`` sample by sample, for random joint points,
-    rates and accelerations (a swapped qd/qdd, a missing Jdot qd term or a row mix-up would not); and a
-    sampled plan's rows are the per-sample plan, task image and F_d = m (xddot_r + g z)."""
-    from heavyarm.systems import compiled as cc, trajectory
+    """``compiled.task_reference_parts_many`` and ``parts.sample_plan`` (the plan's x_r, xdot_r, xddot_r
+    and F_d = m (xddot_r + g z) at every control instant) against ``trajectory.task_reference`` sample
+    by sample, at random joint points, rates and accelerations: equal to 1e-13 (the compiled Jacobian's
+    sin and cos and numpy's differ in the last bit); a swapped qd/qdd, a missing Jdot qd term or a row
+    mix-up would not be."""
+    from heavyarm.systems import trajectory
     from heavyarm.systems.force import expected_payload_force
     from heavyarm.diagrams.recipe import parts
     rng = np.random.default_rng(seed)
     Q = np.array([random_state(rng)[0] for _ in range(5)])
     QD, QDD = rng.normal(size=(5, 6)), rng.normal(size=(5, 6))
-    X, XD, XDD = cc.task_reference_many(Q, QD, QDD, True)
+    Y, J, H = cc.task_reference_parts_many(Q, QD, True)
     for k in range(5):
-        x, xd, xdd = trajectory.task_reference(Q[k], QD[k], QDD[k])
-        assert np.allclose(X[k], x, rtol=1e-13, atol=1e-12) and np.allclose(XD[k], xd, rtol=1e-12, atol=1e-12)
-        assert np.allclose(XDD[k], xdd, rtol=1e-12, atol=1e-12)
+        assert np.allclose(Y[k], kin.task_coordinates(Q[k], "tool"), rtol=1e-13, atol=1e-13)
+        assert np.allclose(J[k], kin.task_jacobian(Q[k], "tool"), rtol=1e-13, atol=1e-13)
+        assert np.allclose(H[k], kin.task_hessian_bilinear(Q[k], QD[k], QD[k], "tool"), rtol=1e-13, atol=1e-12)
     plan = lambda t: (Q[int(round(t / 0.5))], QD[int(round(t / 0.5))], QDD[int(round(t / 0.5))])
     times, rows = parts.sample_plan(plan, 1.5, 0.5, 300.0)
     assert rows.shape == (39, 5) and np.allclose(times, 0.5 * np.arange(5))
     for k in range(5):
-        expect = np.concatenate([*plan(times[k]), *trajectory.task_reference(*plan(times[k])),
-                                 expected_payload_force(XDD[k], 300.0)])
-        assert np.allclose(rows[:, k], expect, rtol=1e-12, atol=1e-12)
+        x = trajectory.task_reference(*plan(times[k]))
+        expect = np.concatenate([*plan(times[k]), *x, expected_payload_force(x[2], 300.0)])
+        assert np.allclose(rows[:, k], expect, rtol=1e-13, atol=1e-12)
+
+
+def test_the_paper_plans_samples_are_the_per_sample_functions_bit_for_bit():
+    """On the plans of every committed report (the telescopes move, the luff, slew and wrist hold
+    still) ``parts.sample_plan`` gives exactly the rows of the per-sample ``trajectory.task_reference``
+    loop it replaced, so no committed result moved when it came in."""
+    from heavyarm.systems import trajectory
+    from heavyarm.systems.force import expected_payload_force
+    from heavyarm.diagrams.recipe import figure5, parts
+    for name in ("paper", "place"):
+        s = load_scenario(name)
+        plan = figure5.plan_of(s)
+        times, rows = parts.sample_plan(plan, 3.0, s.time_step, 400.0)
+        ref = np.empty_like(rows)
+        for k, t in enumerate(times):
+            q, qd, qdd = plan(t)
+            x, xd, xdd = trajectory.task_reference(q, qd, qdd)
+            ref[:, k] = np.concatenate([q, qd, qdd, x, xd, xdd, expected_payload_force(xdd, 400.0)])
+        assert np.array_equal(rows, ref), name

@@ -1,10 +1,11 @@
 """The wrist force sensor against a second method: F_e (the weld's reaction through
 ``sensors.weld_force_in_world``) equals Newton's second law on the payload alone, m (a_com - g), from the
 plant's own accelerations, while the arm carries the load along a plan.  A sensor with the wrong sign (a
-difference of 2 |F|), the wrong payload mass or gravity's sign would fail it; so would the wrong
-rotation into the world on the tilted pose (luff 3.2 rad, slew -1.42 rad: the tool frame turned 0.06
+difference of 2 |F|) would fail it, and so would the wrong rotation into the world on the tilted pose (luff 3.2 rad, slew -1.42 rad: the tool frame turned 0.06
 and 0.15 rad from the world's, where a missing rotation is 6 % of the load).  The two agree to about
-1e-8 of the load (not to rounding: Drake's reaction comes from its own evaluation of the step)."""
+1e-8 of the load (not to rounding: Drake's reaction comes from its own evaluation of the step).  (The
+mass and gravity both sides take from the same plant, so this does not check them; the fused loop's
+``compiled.weld_force`` is held to this function in tests/test_compiled.py.)"""
 import numpy as np
 
 from heavyarm.diagrams.studies.weld_force import agreement

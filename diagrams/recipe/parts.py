@@ -157,7 +157,12 @@ def sample_plan(plan, duration: float, dt: float, payload_mass: float, g: float 
     for k, t in enumerate(times):
         joint[k, :6], joint[k, 6:12], joint[k, 12:] = plan(t)
     Q, QD, QDD = (np.ascontiguousarray(joint[:, i:i + 6]) for i in (0, 6, 12))
-    X, XD, XDD = compiled.task_reference_many(Q, QD, QDD, True)     # trajectory.task_reference, every sample
+    # trajectory.task_reference at every sample: y, J and Jdot qd compiled for all samples at once, the
+    # products in numpy as that function computes them (so the rows are its own, bit for bit)
+    X, J, H = compiled.task_reference_parts_many(Q, QD, True)
+    XD, XDD = np.empty_like(X), np.empty_like(X)
+    for k in range(n):
+        XD[k], XDD[k] = J[k] @ QD[k], J[k] @ QDD[k] + H[k]
     F_d = payload_mass * (XDD[:, :3] + np.array([0.0, 0.0, g]))    # force.expected_payload_force, every sample
     return times, np.ascontiguousarray(np.hstack([joint, X, XD, XDD, F_d]).T)
 

@@ -49,6 +49,7 @@ class _Monitor:
         self.ok, self.period = EventStatus.Succeeded(), watch_period(dt)
         self.on_stop_checks = [0] * 6
         self.stop_limit = int(round(STOP_TIME / self.period))
+        self.next_check = 0             # the index k of the next instant k period to check (advance_watched)
         # The checks on plain floats: a 100 Hz call on six joints costs less in Python's own arithmetic
         # than in numpy's per-call overhead (about 45 us a check in numpy, 6 in floats, on this machine)
         self._bounds = list(zip(self.lo.tolist(), self.hi.tolist(), (Q_LOWER + ON_STOP).tolist(),
@@ -197,20 +198,25 @@ def _run_drake(scenario, controller, progress, meshcat):
 
 
 def advance_watched(sim, monitor, until: float) -> None:
-    """Advances ``sim`` to ``until`` under ``monitor`` (``_run_drake``): at t = 0 a check, then an
-    advance to the next instant k ``monitor.period`` of the watch's grid (or to ``until``, if sooner)
-    and a check, and so on, stopping at the check that finds a reason (``monitor.reason``).  Called
-    again with a later ``until``, it goes on from where it stopped (the benchmark times it in turns)."""
+    """Advances ``sim`` to ``until`` under ``monitor`` (``_run_drake``): a check at every instant
+    k ``monitor.period`` of the watch's grid up to ``until`` (k = 0, 1, ...: the instants a periodic
+    event of that period has, each product k * period as Drake computes it), the simulator advanced to
+    each in turn, then on to ``until`` itself when it lies between instants (no check there, as no
+    event fires there); it stops at the check that finds a reason (``monitor.reason``).  The next
+    instant is kept on the monitor, so a later call goes on from where this one stopped (the
+    benchmark times it in turns) and checks each instant once."""
     ctx = sim.get_context()
     period, advance, check = monitor.period, sim.AdvanceTo, monitor.check
-    t = ctx.get_time()
-    k = int(math.floor(t / period + 1e-9))
-    if t == 0.0:
+    while monitor.reason is None:
+        t_k = monitor.next_check * period
+        if t_k > until:
+            if ctx.get_time() < until:
+                advance(until)
+            return
+        if ctx.get_time() < t_k:
+            advance(t_k)
         check(ctx)
-    while monitor.reason is None and ctx.get_time() < until:
-        k += 1
-        advance(min(k * period, until))
-        check(ctx)
+        monitor.next_check += 1
 
 
 def _run_mujoco(scenario, controller, progress):

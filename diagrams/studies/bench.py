@@ -171,7 +171,31 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
     one diagram per part left out, all advancing by turns ``chunk`` simulated seconds at a time (in
     alternating order); CPU us per step (medians over ``repeat``), and each part's share of the step
     as built.  The parts are left out by replacing, while the diagram is built, the position loop's
-    step closure (the reaction read) or ``parts.add_impedance`` and ``parts.add_force_loop``."""
+    step closure (the reaction read) or ``parts.add_impedance`` and ``parts.add_force_loop``
+    (``step_part_simulator``)."""
+    kinds = ["as_built", *STEP_PARTS]
+    chunk, n = chunk or PAIR_CHUNK, scenario.duration / scenario.time_step
+    per_step = {k: [] for k in kinds}
+    for _ in range(repeat):
+        sims = {k: step_part_simulator(scenario, k) for k in kinds}
+        spent, t, turn = dict.fromkeys(kinds, 0.0), 0.0, 0
+        while t < scenario.duration - 1e-12:
+            t = min(t + chunk, scenario.duration)
+            for k in (kinds if turn % 2 == 0 else kinds[::-1]):
+                start = time.process_time()
+                sims[k].AdvanceTo(t)
+                spent[k] += time.process_time() - start
+            turn += 1
+        for k in kinds:
+            per_step[k].append(1e6 * spent[k] / n)
+    out = {k: statistics.median(v) for k, v in per_step.items()}
+    out["share"] = {k: 1.0 - out[k] / out["as_built"] for k in STEP_PARTS}
+    return out
+
+
+def step_part_simulator(scenario, kind: str):
+    """The initialized simulator of ipsmc on ``scenario`` with the part ``kind`` of ``STEP_PARTS`` left
+    out ("as_built": nothing), as ``step_parts`` times it."""
     import types
     from heavyarm.diagrams.recipe import parts
     from heavyarm.systems import compiled as cc
@@ -186,46 +210,26 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
             F = np.array(rest)      # a constant force where the reaction was: its cost is what is measured
             evaluate = self._reaction.EvalAbstract
 
-            def step(context, state):
+            def step_without_the_reaction(context, state):
                 if read:
                     evaluate(context)
                 update(P, inputs(context), F, zero3, state.get_mutable_value(0), state.get_mutable_value(1), True)
-            return step
+            return step_without_the_reaction
         return make
 
-    def build_variant(kind):
-        try:
-            if kind == "reaction_not_read":
-                SlidingModeController._compiled_step = step_without(False)
-            elif kind == "reaction_not_converted":
-                SlidingModeController._compiled_step = step_without(True)
-            elif kind == "impedance_and_force_loop_out":
-                parts.add_impedance = lambda builder, config, dt, plan, F_e, F_I=None: types.SimpleNamespace(
-                    x_d=plan.x_r, xdot_d=plan.xdot_r, xddot_d=plan.xddot_r, offset=None)
-                parts.add_force_loop = lambda builder, K_fp, F_d, F_e: F_d
-            return _simulator(scenario, "ipsmc", True)        # its initialization builds the step closure
-        finally:
-            SlidingModeController._compiled_step, parts.add_impedance, parts.add_force_loop = (
-                make_step, add_impedance, add_force_loop)
-
-    kinds = ["as_built", *STEP_PARTS]
-    chunk, n = chunk or PAIR_CHUNK, scenario.duration / scenario.time_step
-    per_step = {k: [] for k in kinds}
-    for _ in range(repeat):
-        sims = {k: build_variant(k) for k in kinds}
-        spent, t, turn = dict.fromkeys(kinds, 0.0), 0.0, 0
-        while t < scenario.duration - 1e-12:
-            t = min(t + chunk, scenario.duration)
-            for k in (kinds if turn % 2 == 0 else kinds[::-1]):
-                start = time.process_time()
-                sims[k].AdvanceTo(t)
-                spent[k] += time.process_time() - start
-            turn += 1
-        for k in kinds:
-            per_step[k].append(1e6 * spent[k] / n)
-    out = {k: statistics.median(v) for k, v in per_step.items()}
-    out["share"] = {k: 1.0 - out[k] / out["as_built"] for k in STEP_PARTS}
-    return out
+    try:
+        if kind == "reaction_not_read":
+            SlidingModeController._compiled_step = step_without(False)
+        elif kind == "reaction_not_converted":
+            SlidingModeController._compiled_step = step_without(True)
+        elif kind == "impedance_and_force_loop_out":
+            parts.add_impedance = lambda builder, config, dt, plan, F_e, F_I=None: types.SimpleNamespace(
+                x_d=plan.x_r, xdot_d=plan.xdot_r, xddot_d=plan.xddot_r, offset=None)
+            parts.add_force_loop = lambda builder, K_fp, F_d, F_e: F_d
+        return _simulator(scenario, "ipsmc", True)        # its initialization builds the step closure
+    finally:
+        SlidingModeController._compiled_step, parts.add_impedance, parts.add_force_loop = (
+            make_step, add_impedance, add_force_loop)
 
 
 def step_profile(scenario, repeat: int = 3) -> dict:
@@ -269,7 +273,8 @@ def step_profile(scenario, repeat: int = 3) -> dict:
         rows["law"].append(1e6 * spent["law"] / n)
     out = {k: statistics.median(v) for k, v in rows.items()}
     out["rest"] = out["ipsmc"] - out["callback"]
-    out["watch"] = statistics.median(watch_cost(scenario) for _ in range(repeat))
+    watch = [watch_cost(scenario) for _ in range(repeat)]
+    out["watch"], out["watch_min"], out["watch_max"] = statistics.median(watch), min(watch), max(watch)
     out["note"] = ("the timers add about 1 us to each timed call; the anchor has no Python system in its loop")
     return out
 
@@ -384,11 +389,14 @@ def paired_realtime_factors(scenario, controller, anchor, chunk: float = PAIR_CH
 
 
 def first_run() -> dict:
-    """CPU seconds of a fresh process simulating 10 ms of ipsmc: with the package's compiled-code cache
-    as it is installed (``pip install`` writes it: ``systems/precompile.py``), then with an empty cache
-    (what the first run would cost without it: numba compiles every function the run calls) and once
-    more on that cache, now written (a warm start).  ``installed_s - warm_s`` is what the first run
-    after installing costs more than any later one (issue 24 item 4: at most 2 s)."""
+    """CPU seconds of a fresh process simulating 10 ms of ipsmc, each in a compiled-code cache of its
+    own (``NUMBA_CACHE_DIR``, so that nothing this process or earlier runs compiled is in it): after the
+    install's precompile (``python -m heavyarm.systems.precompile`` into an empty folder, as ``pip
+    install`` runs it; what the first run after installing costs), once more on that folder (warm), and
+    in an empty folder (what the first run would cost without the precompile: numba compiles every
+    function the run calls).  ``installed_s - warm_s`` is what the first run after installing costs more
+    than a later one (issue 24 item 4: at most 2 s); ``precompile_s`` is the install step's CPU."""
+    import resource
     import subprocess
     import sys
     code = ("import time; t = time.process_time(); from heavyarm.diagrams import load_scenario, simulate; "
@@ -402,11 +410,17 @@ def first_run() -> dict:
         except (ValueError, IndexError):
             return float("nan")
     clean = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-    out = {"installed_s": once(clean)}
-    with tempfile.TemporaryDirectory() as cache:
-        env = {**clean, "NUMBA_CACHE_DIR": cache}
-        out["empty_cache_s"] = once(env)
+    out = {}
+    with tempfile.TemporaryDirectory() as installed, tempfile.TemporaryDirectory() as empty:
+        env = {**clean, "NUMBA_CACHE_DIR": installed}
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run([sys.executable, "-m", "heavyarm.systems.precompile"], env=env, capture_output=True,
+                       timeout=1800)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        out["precompile_s"] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        out["installed_s"] = once(env)
         out["warm_s"] = once(env)
+        out["empty_cache_s"] = once({**clean, "NUMBA_CACHE_DIR": empty})
     out["cached_s"] = out["warm_s"]         # the name earlier benchmarks used
     return out
 

@@ -114,7 +114,8 @@ def benchmark_md(r: dict) -> str:
                   f"| of which the compiled law of eqs. 14-26, friction compensation and sensor filter | - | "
                   f"{st['law']:.1f} us |",
                   f"| the rest: SAP step, C++ blocks, loggers, framework | {st['anchor']:.1f} us | {st['rest']:.1f} us |",
-                  *([f"| `simulate`'s watch on top (a check every 10 ms, per step) | - | {st['watch']:.1f} us |"]
+                  *([f"| `simulate`'s watch on top (a check every 10 ms, per step) | - | {st['watch']:.1f} us"
+                     + (f" ({st['watch_min']:.1f}-{st['watch_max']:.1f})" if "watch_min" in st else "") + " |"]
                     if "watch" in st else []),
                   "", f"({st['note']}.)", ""]
     if r.get("step_parts"):
@@ -129,10 +130,12 @@ def benchmark_md(r: dict) -> str:
         lines.append("")
     if f:
         if "installed_s" in f:
-            lines += [f"First run (a fresh process simulating 10 ms of ipsmc, CPU): {f['installed_s']:.1f} s with the "
-                      f"compiled-code cache as installed (`pip install` compiles every recorded signature: "
-                      f"`systems/precompile.py`), {f['empty_cache_s']:.1f} s with an empty cache (numba compiles "
-                      f"what the run calls), {f['warm_s']:.1f} s warm.", ""]
+            pre = f" (the precompile itself: {f['precompile_s']:.1f} s)" if "precompile_s" in f else ""
+            lines += [f"First run (a fresh process simulating 10 ms of ipsmc, CPU, each in a compiled-code cache "
+                      f"folder of its own): {f['installed_s']:.1f} s after the install's precompile into an empty "
+                      f"folder (`systems/precompile.py`, every recorded signature){pre}, {f['warm_s']:.1f} s "
+                      f"once more on that folder, {f['empty_cache_s']:.1f} s in an empty folder (numba compiles "
+                      "what the run calls).", ""]
         else:
             lines += [f"First run after installing (a fresh process simulating 10 ms of ipsmc, CPU): "
                       f"{f['empty_cache_s']:.1f} s with an empty compiled-code cache, {f['cached_s']:.1f} s with it.", ""]
