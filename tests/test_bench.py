@@ -74,3 +74,24 @@ def test_each_part_left_out_is_a_share_of_the_step_as_built():
     assert set(p) == {"as_built", *bench.STEP_PARTS, "share"} and all(p[k] > 0 for k in bench.STEP_PARTS)
     for k in bench.STEP_PARTS:
         assert p["share"][k] == pytest.approx(1.0 - p[k] / p["as_built"])
+
+
+def test_taking_turns_advances_each_run_to_every_chunk_end_in_alternating_order():
+    """``take_turns`` (every paired figure of the benchmark): each run goes to each chunk's end in turn,
+    the order reversing every chunk (A B C, C B A, ...), the last chunk ending at the duration, and each
+    run's CPU time is its own turns' (a run always first, a chunk skipped or a time charged to the
+    wrong run would not match)."""
+    import time
+    calls = []
+
+    def advance(name, busy):
+        def go(t):
+            calls.append((name, round(t, 9)))
+            end = time.process_time() + busy
+            while time.process_time() < end:
+                pass
+        return go
+    spent = bench.take_turns([advance("A", 0.0), advance("B", 0.004), advance("C", 0.0)], 0.6, 0.25)
+    assert calls == [("A", 0.25), ("B", 0.25), ("C", 0.25), ("C", 0.5), ("B", 0.5), ("A", 0.5),
+                     ("A", 0.6), ("B", 0.6), ("C", 0.6)]
+    assert spent[1] >= 3 * 0.004 and spent[1] > 5 * max(spent[0], spent[2])

@@ -9,7 +9,6 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import EventStatus
 
 from heavyarm.diagrams.run.metrics import STORED_DIGITS, stable
 from heavyarm.diagrams.run.result import RunResult
@@ -46,7 +45,7 @@ class _Monitor:
         self.lo, self.hi = Q_LOWER - LIMIT_SLACK, Q_UPPER + LIMIT_SLACK
         self.next_sat, self.next_progress, self.reason = SATURATION_CHECK, 0.0, None
         self.plan_q, self.dt = station.plan_rows[:6], dt
-        self.ok, self.period = EventStatus.Succeeded(), watch_period(dt)
+        self.period = watch_period(dt)
         self.on_stop_checks = [0] * 6
         self.stop_limit = int(round(STOP_TIME / self.period))
         self.next_check = 0             # the index k of the next instant k period to check (advance_watched)
@@ -59,13 +58,16 @@ class _Monitor:
         actuated = self.actuated
         self._pick = None if actuated is None or np.array_equal(actuated, np.arange(12)) else list(actuated)
 
-    def check(self, root_context):
+    def check(self, root_context) -> None:
+        """Judges the plant's state at the root context's time; a reason found is kept as ``reason``
+        (with the instant), which ends ``advance_watched``."""
         t = root_context.get_time()
         x = self.plant.GetPositionsAndVelocities(self.ctx).tolist()
         if self._pick is not None and all(map(math.isfinite, x)):
             x = [x[i] for i in self._pick]
         why = self.judge(t, x, lambda: self.log.FindLog(root_context).data().T)
-        return self.ok if why is None else self._stop(t, why)
+        if why is not None:
+            self.reason = f"{why} at t = {t:.3f} s"
 
     def judge(self, t, x, tau_cmd):
         """None while the run is sound at ``t`` with the actuated state ``x`` (q, v: a sequence of
@@ -98,10 +100,6 @@ class _Monitor:
             self.progress(self.controller, t, self.T)
         return None
 
-    def _stop(self, t, why):
-        self.reason = f"{why} at t = {t:.3f} s"
-        return EventStatus.ReachedTermination(None, self.reason)
-
 
 def watch_period(dt: float) -> float:
     """The watch's period: the whole number of control periods ``dt`` nearest MONITOR_PERIOD (at least
@@ -129,7 +127,6 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     from heavyarm.diagrams.run.metrics import compute_metrics
     if duration is not None and duration != scenario.duration:
         scenario = dataclasses.replace(scenario, duration=float(duration))
-    T = scenario.duration
     if scenario.engine == "mujoco":
         times, signals, reason, wall, limits, vmax = _run_mujoco(scenario, controller, progress)
         station = None
@@ -231,7 +228,7 @@ def _run_mujoco(scenario, controller, progress):
 
         def check(t, x, tau_cmd):
             why = judge(t, x, lambda: tau_cmd)
-            return None if why is None else f"{why} at t = {t:.3f} s"     # as the Drake watch's _stop says it
+            return None if why is None else f"{why} at t = {t:.3f} s"     # as the Drake watch's check says it
         return check
     times, signals, reason, wall, limits, vmax = run_loop(scenario, controller, make_watch,
                                                           watch_period(scenario.time_step))

@@ -174,20 +174,12 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
     step closure (the reaction read) or ``parts.add_impedance`` and ``parts.add_force_loop``
     (``step_part_simulator``)."""
     kinds = ["as_built", *STEP_PARTS]
-    chunk, n = chunk or PAIR_CHUNK, scenario.duration / scenario.time_step
+    n = scenario.duration / scenario.time_step
     per_step = {k: [] for k in kinds}
     for _ in range(repeat):
-        sims = {k: step_part_simulator(scenario, k) for k in kinds}
-        spent, t, turn = dict.fromkeys(kinds, 0.0), 0.0, 0
-        while t < scenario.duration - 1e-12:
-            t = min(t + chunk, scenario.duration)
-            for k in (kinds if turn % 2 == 0 else kinds[::-1]):
-                start = time.process_time()
-                sims[k].AdvanceTo(t)
-                spent[k] += time.process_time() - start
-            turn += 1
-        for k in kinds:
-            per_step[k].append(1e6 * spent[k] / n)
+        spent = take_turns([step_part_simulator(scenario, k).AdvanceTo for k in kinds], scenario.duration, chunk)
+        for k, cpu in zip(kinds, spent):
+            per_step[k].append(1e6 * cpu / n)
     out = {k: statistics.median(v) for k, v in per_step.items()}
     out["share"] = {k: 1.0 - out[k] / out["as_built"] for k in STEP_PARTS}
     return out
@@ -289,14 +281,7 @@ def watch_cost(scenario, controller: str = "ipsmc", chunk: float | None = None) 
     ctx = watched.get_context()
     monitor = _Monitor(station, station.plant.GetMyContextFromRoot(ctx), controller, scenario.duration,
                        scenario.time_step, None)
-    spent, t, k, chunk = [0.0, 0.0], 0.0, 0, chunk or PAIR_CHUNK
-    while t < scenario.duration - 1e-12:
-        t = min(t + chunk, scenario.duration)
-        for i in ((0, 1) if k % 2 == 0 else (1, 0)):
-            start = time.process_time()
-            bare.AdvanceTo(t) if i == 0 else advance_watched(watched, monitor, t)
-            spent[i] += time.process_time() - start
-        k += 1
+    spent = take_turns([bare.AdvanceTo, lambda t: advance_watched(watched, monitor, t)], scenario.duration, chunk)
     return 1e6 * (spent[1] - spent[0]) / (scenario.duration / scenario.time_step)
 
 
@@ -326,14 +311,9 @@ def anchor_whole_run(anchor) -> float:
     initial state, advance over the scenario, read its logs (``anchor``: its scenario)."""
     from heavyarm.diagrams.recipe.parts import read_logs
     start = time.process_time()
-    built = build(anchor, "computed_torque", measure_force=False, separate_loggers=True)
-    sim = Simulator(built.diagram)
-    ctx = sim.get_mutable_context()
-    set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx),
-                      anchor.trajectory.q_init if built.q_start is None else built.q_start, built.delays, ctx)
-    sim.Initialize()
+    sim, built = _simulator(anchor, "computed_torque", False, anchor=True, station=True)
     sim.AdvanceTo(anchor.duration)
-    read_logs(built.loggers, ctx)
+    read_logs(built.loggers, sim.get_context())
     return time.process_time() - start
 
 
@@ -376,16 +356,25 @@ def paired_realtime_factors(scenario, controller, anchor, chunk: float = PAIR_CH
     speed (another process, a neighbour on the host, the CPU's clock) then falls on both runs of the
     pair nearly equally, where runs one after the other each see a different 1-2 s of the machine."""
     sims = [_simulator(scenario, controller, measure_force), _simulator(anchor, "computed_torque", False, anchor=True)]
-    spent = [0.0, 0.0]
-    t, k = 0.0, 0
-    while t < scenario.duration - 1e-12:
-        t = min(t + chunk, scenario.duration)
-        for i in ((0, 1) if k % 2 == 0 else (1, 0)):
-            start = time.process_time()
-            sims[i].AdvanceTo(t)
-            spent[i] += time.process_time() - start
-        k += 1
+    spent = take_turns([sim.AdvanceTo for sim in sims], scenario.duration, chunk)
     return scenario.duration / spent[0], scenario.duration / spent[1]
+
+
+def take_turns(advances, duration: float, chunk: float | None = None) -> list[float]:
+    """CPU seconds each of ``advances`` (callables advancing their own simulation to a time) spends
+    going to ``duration``, ``chunk`` simulated seconds at a time (PAIR_CHUNK if None), taking turns in
+    alternating order (A B C, C B A, A B C, ...), so that the machine's drifting speed falls on all alike."""
+    chunk = chunk or PAIR_CHUNK
+    spent, t, turn = [0.0] * len(advances), 0.0, 0
+    order = list(range(len(advances)))
+    while t < duration - 1e-12:
+        t = min(t + chunk, duration)
+        for i in (order if turn % 2 == 0 else order[::-1]):
+            start = time.process_time()
+            advances[i](t)
+            spent[i] += time.process_time() - start
+        turn += 1
+    return spent
 
 
 def first_run() -> dict:
