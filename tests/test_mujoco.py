@@ -89,6 +89,8 @@ def test_lag_actuators_agree_with_drake():
     ("place", [], "place.enabled"),
     ("paper", ["--set", "plant.sensors.force_noise=5"], "plant.sensors"),
     ("paper_si", [], "force.mixing"),
+    ("paper", ["--set", "controller_model.boom.compensation=model"], "controller_model.boom.compensation"),
+    ("paper", ["--set", "plant.inclinometer.enabled=true"], "plant.inclinometer.enabled"),
 ])
 def test_unsupported_scenarios_are_refused_in_one_line(name, overrides, key, capsys):
     """What the MuJoCo engine does not build: exit 2, one line naming the file, the key and the value."""
