@@ -89,3 +89,17 @@ def test_a_hydraulic_run_logs_pressures_commands_and_flows():
     F = p_A * P[:, hy.A_A] - p_B * P[:, hy.A_B]
     J = np.array([hy.joint_map(P[i], s.trajectory.q_init[i])[1] for i in range(6)])
     assert np.allclose(F * J, hold, rtol=1e-3, atol=1.0)
+
+
+def test_a_load_the_drives_cannot_hold_is_refused_in_one_line(capsys):
+    """A payload inside plant.payload_weight's bound (1e5 N) that the valves cannot hold at q_init
+    (60 kN: the luff would need 7.7e5 N at rest) is bad input: exit 2 and one line naming the key and
+    the value, as every other, not a traceback from the build; the paper's 4000 N load still loads."""
+    from heavyarm.diagrams.cli.main import main
+    from heavyarm.diagrams.scenario import ScenarioError
+    assert main(["run", "paper_hydraulic", "--set", "plant.payload_weight=60000", "--duration", "0.01"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "plant.payload_weight = 60000" in err[0] and "cannot hold" in err[0]
+    with pytest.raises(ScenarioError):
+        load_scenario("paper_hydraulic", overrides={"plant.payload_weight": 60000.0})
+    assert load_scenario("paper_hydraulic").plant.payload_weight == pytest.approx(4000.0)

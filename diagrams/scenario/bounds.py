@@ -82,6 +82,23 @@ def validate(s: Scenario, where="<scenario>") -> None:
             if not Q_LOWER[i] - 1e-12 <= x <= Q_UPPER[i] + 1e-12:
                 bad(f"trajectory.{key}[{i}]", x, f"{JOINT_NAMES[i]} must be in Table 1's range "
                     f"[{Q_LOWER[i]:.6g}, {Q_UPPER[i]:.6g}]")
+    if s.plant.actuators.model == "hydraulic":
+        _check_drives_hold(s, bad)
+
+
+def _check_drives_hold(s: Scenario, bad) -> None:
+    """The valve machine must hold the arm where its plan starts: each drive's rest state (the spool
+    offset whose flow balances the leakage, ``drives.rest_states``) for the plant's gravity at q_init
+    exists, else the build would fail with a traceback; one line naming the payload instead."""
+    from heavyarm.diagrams.recipe.figure5 import holding_force
+    from heavyarm.diagrams.recipe.hydraulic import plant_table
+    from heavyarm.systems import drives
+    q = np.asarray(s.trajectory.q_init, float)
+    try:
+        drives.rest_states(plant_table(s.plant.actuators), holding_force(s.plant, q), q)
+    except ValueError as exc:
+        bad("plant.payload_weight", s.plant.payload_weight, f"the hydraulic drives cannot hold the arm at "
+            f"trajectory.q_init with this load and plant.actuators' areas and valves ({exc})")
 
 
 APPROACH_CLEARANCE = 0.05      # m, the least height of the load's feet over the bed during the approach
