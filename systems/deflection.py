@@ -111,16 +111,17 @@ def _centres(frames):
     return np.array([frames[i][:3, :3] @ p + frames[i][:3, 3] for i, p in zip(_BODY_FRAME, _BODY_COM)])
 
 
-def deflection_terms(q, youngs_modulus: float = YOUNGS_MODULUS, g: float = G):
+def deflection_terms(q, youngs_modulus: float = YOUNGS_MODULUS, g: float = G, frames=None):
     """The static deflection at ``q`` in its two parts, the arm's own weight and a unit payload mass.
 
     Returns (theta_0, theta_1, d_0, d_1, phi_0, phi_1): hinge angles [rad] (8: bend1..bend4 x (vertical,
     horizontal), the plant's ``bending_joints`` order) and their part per kg of payload [rad/kg], the
     tool's displacement to first order in the angles [m] (3, base frame) and per kg, the last stage's
     rotation vector [rad] and per kg.  With the payload m: theta = theta_0 + m theta_1, and so on.
+    ``frames``: the rigid arm's ``dh_chain(q, "tool")`` when at hand.
     """
     q = np.asarray(q, float)
-    frames = dh_chain(q, "tool")
+    frames = dh_chain(q, "tool") if frames is None else frames
     centres = _centres(frames)
     k = hinge_stiffness(q, youngs_modulus)
     p_tool = frames[6][:3, 3]
@@ -149,10 +150,11 @@ def _rotate(axis, angle, v):
     return v * c + _cross(axis, v) * s + axis * (axis @ v) * (1 - c)
 
 
-def bent_point(q, theta, point) -> np.ndarray:
+def bent_point(q, theta, point, frames=None) -> np.ndarray:
     """Where ``point`` (base frame, carried by the last stage or beyond) goes when the hinges of the rigid arm
-    at ``q`` turn by ``theta`` (8), the rotations composed exactly (outermost first)."""
-    frames = list(hinge_frames(q).values())
+    at ``q`` turn by ``theta`` (8), the rotations composed exactly (outermost first); ``frames``: the rigid
+    arm's ``dh_chain(q, "tool")`` when at hand."""
+    frames = list(hinge_frames(q, frames).values())
     p = np.asarray(point, float)
     for n in range(len(frames) - 1, -1, -1):
         hinge, (vertical, horizontal) = frames[n]

@@ -123,12 +123,12 @@ class EstimatorParams:
 
 
 def predicted_pitch(q, v, a, believed: float, youngs_modulus: float = deflection.YOUNGS_MODULUS,
-                    step: float = 100.0, terms=None) -> tuple:
+                    step: float = 100.0, terms=None, frames=None) -> tuple:
     """Eq. i4's prediction at the measured joints q, v and their accelerations a: (the pitch the
     housing would read with the ``believed`` payload [rad], its change per kilogram of payload [rad/kg]).
-    ``terms``: ``deflection.deflection_terms(q)`` when at hand."""
-    terms = deflection.deflection_terms(q, youngs_modulus) if terms is None else terms
-    frames = dh_chain(q)
+    ``terms``: ``deflection.deflection_terms(q)``, ``frames``: ``dh_chain(q, "tool")``, when at hand."""
+    terms = deflection.deflection_terms(q, youngs_modulus, frames=frames) if terms is None else terms
+    frames = dh_chain(q) if frames is None else frames[:6]      # the flange's chain: the tool's without T
     base = model_tilt(q, believed, youngs_modulus, terms, frames)[0]
     slope = (model_tilt(q, believed + step, youngs_modulus, terms, frames)[0] - base) / step
     moving = rigid_tilt(q, v, a, frames)[0] - rigid_tilt(q, frames=frames)[0]
@@ -154,8 +154,9 @@ def filter_load(m_hat: float, m_raw: float, dt: float, params: EstimatorParams) 
     return float(np.clip(m_hat + a * (m_raw - m_hat), 0.0, params.max_payload))
 
 
-def tool_estimate(q, m_hat: float, youngs_modulus: float = deflection.YOUNGS_MODULUS, terms=None) -> np.ndarray:
+def tool_estimate(q, m_hat: float, youngs_modulus: float = deflection.YOUNGS_MODULUS, terms=None,
+                  frames=None) -> np.ndarray:
     """Eq. i5: the compensated tool point [m] from the measured joints and the estimated payload (``terms``:
-    ``deflection.deflection_terms(q)`` when at hand)."""
-    terms = deflection.deflection_terms(q, youngs_modulus) if terms is None else terms
-    return deflection.bent_point(q, terms[0] + m_hat * terms[1], forward_kinematics(q, "tool")[:3, 3])
+    ``deflection.deflection_terms(q)``, ``frames``: ``dh_chain(q, "tool")``, when at hand)."""
+    terms = deflection.deflection_terms(q, youngs_modulus, frames=frames) if terms is None else terms
+    return deflection.bent_point(q, terms[0] + m_hat * terms[1], forward_kinematics(q, "tool")[:3, 3], frames)

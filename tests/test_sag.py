@@ -208,3 +208,22 @@ def test_the_estimator_in_the_loop_weighs_the_unknown_load():
     assert m_hat[-1] == pytest.approx(6000.0 / G, rel=0.03)
     # eq. i5, the estimated tool, on the bent tool (3 % of the payload's 41 mm of sag here)
     assert np.abs(r.signals["x_tool_estimate"][-1] - r.signals["x_tool"][-1]).max() < 2e-3
+
+
+def test_the_frames_handed_in_give_what_each_function_computes_alone():
+    """The sag block computes the rigid arm's frames once per update and hands them to eq. i4's
+    prediction, eq. i5's tool estimate and the deflection terms: each gives exactly (bit for bit) what
+    it computes from q alone, at random poses in Table 1's range (a flange chain passed where the
+    tool's is meant, or the frames of another pose, would not)."""
+    from heavyarm.systems.kinematics import Q_LOWER, Q_UPPER, dh_chain
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = rng.uniform(Q_LOWER, Q_UPPER)
+        v, a = rng.normal(size=6) * 0.05, rng.normal(size=6) * 0.05
+        frames = dh_chain(q, "tool")
+        terms = D.deflection_terms(q)
+        for x, y in zip(D.deflection_terms(q, frames=frames), terms):
+            assert np.array_equal(x, y)
+        assert np.array_equal(I.predicted_pitch(q, v, a, 400.0, terms=terms, frames=frames),
+                              I.predicted_pitch(q, v, a, 400.0, terms=terms))
+        assert np.array_equal(I.tool_estimate(q, 350.0, terms=terms, frames=frames), I.tool_estimate(q, 350.0, terms=terms))

@@ -31,7 +31,7 @@ from heavyarm.diagrams.recipe.plant import ArmBody
 from heavyarm.systems import deflection, trajectory
 from heavyarm.systems import inclinometer as incl
 from heavyarm.systems.inclinometer import EstimatorParams, InclinometerParams
-from heavyarm.systems.kinematics import geometric_jacobian, task_jacobian, task_kinematics_many
+from heavyarm.systems.kinematics import dh_chain, geometric_jacobian, task_jacobian, task_kinematics_many
 
 COMPENSATIONS = ("none", "model", "model_and_inclinometer")
 KNOT_PERIOD = 0.02       # s: the correction is computed every 20 ms of the plan and splined between
@@ -195,13 +195,14 @@ class BoomCompensation(LeafSystem):
         y = self._state.Eval(context)
         q, v = y[:6], y[6:]
         E = self._b.youngs_modulus
-        terms = deflection.deflection_terms(q, E)
+        frames = dh_chain(q, "tool")        # the rigid arm's frames, once for the three uses below
+        terms = deflection.deflection_terms(q, E, frames=frames)
         if self._sensor is not None:         # eq. i4: against the prediction filtered up to the reading's cycle
             # the rigid arm's acceleration: the measured rates differenced over the cycle (the arm's own motion,
             # the controllers' corrections included, not only the plan's)
             a = (v - x[-8:-2]) / self._T if x[-1] else np.zeros(6)
             x[-8:-2] = v
-            predicted, slope = incl.predicted_pitch(q, v, a, self._m_b, E, terms=terms)
+            predicted, slope = incl.predicted_pitch(q, v, a, self._m_b, E, terms=terms, frames=frames)
             if x[-1]:                       # (the first cycle: the sensor has not read yet)
                 raw = incl.load_from_pitch(self._tilt.Eval(context)[0], x[-2], slope, self._m_b)
                 x[0] = incl.filter_load(x[0], raw, self._T, self._b.estimator)
@@ -209,7 +210,7 @@ class BoomCompensation(LeafSystem):
             x[-1] = 1.0
         k = min(int(round(context.get_time() / self._dt)) + self._ahead, self._per.shape[1] - 1)
         delta = (x[0] - self._m_b) * self._per[:, k]
-        x[4 + ROWS:7 + ROWS] = incl.tool_estimate(q, x[0], E, terms)        # eq. i5
+        x[4 + ROWS:7 + ROWS] = incl.tool_estimate(q, x[0], E, terms, frames)        # eq. i5
         if self._b.feedback_bandwidth > 0:
             miss = self._x_r.Eval(context)[:3] - x[4 + ROWS:7 + ROWS]
             x[1:4] = np.clip(x[1:4] + self._b.feedback_bandwidth * self._T * miss, -0.5, 0.5)
