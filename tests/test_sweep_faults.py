@@ -54,7 +54,14 @@ def dask_cluster(worker_args=(), env=None, scheduler_env=None, workers=True):
         from dask.distributed import Client
         with Client(f"tcp://127.0.0.1:{port}", timeout="120s") as c:
             if workers:
-                c.wait_for_workers(1, timeout=180)
+                # registered in any status: Client.wait_for_workers counts only running ones, and the paused
+                # worker's test pauses it as it starts (when its memory monitor runs before it registers,
+                # it is never "running" and wait_for_workers timed out after 180 s)
+                deadline = time.monotonic() + 180
+                while not c.scheduler_info(n_workers=-1)["workers"]:
+                    if time.monotonic() > deadline:
+                        raise TimeoutError("no dask worker registered with the scheduler within 180 s")
+                    time.sleep(0.2)
         yield f"tcp://127.0.0.1:{port}", procs
     finally:
         for p in reversed(procs):
