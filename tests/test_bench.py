@@ -46,8 +46,8 @@ def test_the_watched_loop_in_turns_checks_the_same_instants_as_one_advance():
         s = dataclasses.replace(load_scenario("paper"), duration=T)
         sim, station = bench._simulator(s, "impedance", True, station=True)
         m = _Monitor(station, station.plant.GetMyContextFromRoot(sim.get_context()), "impedance", T, 0.001, None)
-        times, check = [], m.check
-        m.check = lambda ctx: (times.append(ctx.get_time()), check(ctx))[1]
+        times, judge = [], m.judge
+        m.judge = lambda t, x, tau_cmd: (times.append(t), judge(t, x, tau_cmd))[1]
         for until in chunks:
             advance_watched(sim, m, until)
         assert sim.get_context().get_time() == T

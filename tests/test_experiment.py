@@ -102,19 +102,20 @@ def test_divergence_is_reported():
 
 
 def test_the_run_is_watched_every_10_ms_of_simulated_time(monkeypatch):
-    """The watch (simulation._Monitor.check) runs at t = 0, 0.01, 0.02, ... exactly, also in the
-    computed-torque diagram, whose PID's continuous state makes the simulator take about 3 more steps
-    a second than there are 1 ms periods (a check counted in steps, as a Simulator monitor would
-    count them, drifts off the 10 ms grid: 6.008 s instead of 6.000 s at 6 s); a diverging run stops
-    at the check that sees it, on that grid, with its logs ending there."""
+    """The watch (simulation._Monitor.judge, from the log or the plant) judges t = 0, 0.01, 0.02, ...
+    exactly, each once and in order, also in the computed-torque diagram, whose PID's continuous state
+    makes the simulator take about 3 more steps a second than there are 1 ms periods (a check counted
+    in steps, as a Simulator monitor would count them, drifts off the 10 ms grid: 6.008 s instead of
+    6.000 s at 6 s); a diverging run stops at the check that sees it, on that grid, with its logs
+    ending there (the simulator itself has run on to the end of its chunk of 0.1 s)."""
     from heavyarm.diagrams.run import simulation
     seen = []
-    check = simulation._Monitor.check
+    judge = simulation._Monitor.judge
 
-    def recording(self, root_context):
-        seen.append(root_context.get_time())
-        return check(self, root_context)
-    monkeypatch.setattr(simulation._Monitor, "check", recording)
+    def recording(self, t, x, tau_cmd):
+        seen.append(t)
+        return judge(self, t, x, tau_cmd)
+    monkeypatch.setattr(simulation._Monitor, "judge", recording)
     simulate(PAPER, "computed_torque", duration=0.5)
     assert np.allclose(seen, 0.01 * np.arange(51), rtol=0, atol=1e-12)
     seen.clear()

@@ -81,3 +81,49 @@ def test_saturation_more_than_half_the_time_after_one_second_stops():
     m, tau[:, 2] = monitor(), 50.0
     m.judge(0.5, state(MID), lambda: tau)
     assert m.judge(1.0, state(MID), lambda: tau) is None
+
+
+def _advance_to_each_instant(simulator, m, until):
+    """The reference watch: the simulator advanced to each instant k period <= until in turn and the
+    plant's own state judged there (``_Monitor.check``), as the watch ran before it read its logs."""
+    ctx = simulator.get_context()
+    while m.reason is None and m.next_check * m.period <= until:
+        if ctx.get_time() < m.next_check * m.period:
+            simulator.AdvanceTo(m.next_check * m.period)
+        m.check(ctx)
+        m.next_check += 1
+    if m.reason is None and ctx.get_time() < until:
+        simulator.AdvanceTo(until)
+
+
+@pytest.mark.parametrize("name, controller, T", [("paper", "computed_torque", 0.35), ("paper", "ipsmc", 0.35),
+                                                 ("paper_flexible", "ipsmc", 0.25), ("paper_si_literal", "ipsmc", 0.6)])
+def test_the_logged_instants_are_judged_as_the_plant_at_each_instant(monkeypatch, name, controller, T):
+    """``advance_watched`` advances 0.1 s at a time and judges the instants inside a chunk from the
+    state's and the commands' logs: every instant gets the same state, bit for bit, and the same
+    commands as when the simulator stops at each instant and the plant is read there (computed
+    torque's continuous PID, a flexible boom whose actuated state is picked from the plant's, and
+    ``paper_si_literal``, which the watch stops at 0.46 s, inside a chunk: the same message, and the
+    logs end at that instant as they did).  A row read one period off, or the wrong rows of the
+    shared logger, would hand the judge another state."""
+    import dataclasses
+    from heavyarm.diagrams.scenario import load_scenario
+    s = dataclasses.replace(load_scenario(name), duration=T)
+    judge = sim._Monitor.judge
+    runs = []
+    for advance in (_advance_to_each_instant, sim.advance_watched):
+        seen = []
+
+        def recording(self, t, x, tau_cmd):
+            seen.append((t, list(x), None if tau_cmd is None else np.array(tau_cmd()).tolist()))
+            return judge(self, t, x, tau_cmd)
+        monkeypatch.setattr(sim._Monitor, "judge", recording)
+        monkeypatch.setattr(sim, "advance_watched", advance)
+        runs.append((sim.simulate(s, controller), seen))
+    (ref, ref_seen), (got, got_seen) = runs
+    assert [t for t, *_ in got_seen] == [t for t, *_ in ref_seen]
+    assert got_seen == ref_seen
+    assert got.message == ref.message and np.array_equal(got.t, ref.t)
+    assert all(np.array_equal(got[n], ref[n]) for n in ref.signals)
+    if name == "paper_si_literal":
+        assert not got.success and got.t[-1] == pytest.approx(0.46) and "at t = 0.460 s" in got.message

@@ -31,11 +31,13 @@ MONITOR_PERIOD = 0.01       # s between the monitor's checks of the state (a div
 
 
 class _Monitor:
-    """The run's watch: stops a run that diverges and reports progress.  ``check`` runs every
-    ``watch_period(dt)`` of simulated time (``_run_drake`` advances the simulator that far at a time,
-    so Python is called at 100 Hz, not after every step as a Simulator monitor is) and checks the plant state (NaN, a joint out
-    of its range, a joint resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s,
-    whether the actuators were saturated more than half the time since 1 s."""
+    """The run's watch: stops a run that diverges and reports progress.  It judges the plant state at
+    every instant k ``watch_period(dt)`` of simulated time (NaN, a joint out of its range, a joint
+    resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s, whether the
+    actuators were saturated more than half the time since 1 s.  ``advance_watched`` advances the
+    simulator ``WATCH_CHUNK`` instants at a time and the monitor judges the instants inside a chunk
+    from the state's log (``check_logged``: the row the logger wrote at each instant), the chunk's
+    last instant from the plant itself (``check``)."""
 
     def __init__(self, station, plant_context, controller, T, dt, progress):
         self.plant, self.ctx = station.plant, plant_context
@@ -49,6 +51,11 @@ class _Monitor:
         self.on_stop_checks = [0] * 6
         self.stop_limit = int(round(STOP_TIME / self.period))
         self.next_check = 0             # the index k of the next instant k period to check (advance_watched)
+        self.stopped_at = None          # the instant whose check found ``reason`` [s]
+        # The state's log (the actuated [q, v] the plant steps to, as ``check`` reads it), a row every
+        # control period from t = 0: the instant k period is its row k rows_per_check
+        self.state_log = station.loggers.get("state") if station.loggers else None
+        self.rows_per_check = max(1, int(round(self.period / dt)))
         # The checks on plain floats: a 100 Hz call on six joints costs less in Python's own arithmetic
         # than in numpy's per-call overhead (about 45 us a check in numpy, 6 in floats, on this machine)
         self._bounds = list(zip(self.lo.tolist(), self.hi.tolist(), (Q_LOWER + ON_STOP).tolist(),
@@ -67,7 +74,27 @@ class _Monitor:
             x = [x[i] for i in self._pick]
         why = self.judge(t, x, lambda: self.log.FindLog(root_context).data().T)
         if why is not None:
-            self.reason = f"{why} at t = {t:.3f} s"
+            self.reason, self.stopped_at = f"{why} at t = {t:.3f} s", t
+
+    def check_logged(self, root_context, until_k: int) -> None:
+        """Judges the instants ``next_check`` ... ``until_k`` - 1 (each k ``period``) from the rows the
+        state's and the commands' loggers wrote there (rows k ``rows_per_check`` and all before it),
+        as ``check`` judges the plant at that instant; the first reason found is kept with its
+        instant (``stopped_at``) and ends the checks.  Instants whose row is not logged yet (a run
+        that failed inside a chunk) are left unchecked."""
+        state = self.state_log.FindLog(root_context).data()
+        tau = self.log.FindLog(root_context).data()
+        per, rows = self.rows_per_check, state.shape[1]
+        while self.next_check < until_k and self.reason is None:
+            k = self.next_check
+            row = k * per
+            if row >= rows:
+                return
+            t = k * self.period
+            why = self.judge(t, state[:, row].tolist(), lambda: tau[:, :row + 1].T)
+            if why is not None:
+                self.reason, self.stopped_at = f"{why} at t = {t:.3f} s", t
+            self.next_check += 1
 
     def judge(self, t, x, tau_cmd):
         """None while the run is sound at ``t`` with the actuated state ``x`` (q, v: a sequence of
@@ -184,36 +211,57 @@ def _run_drake(scenario, controller, progress, meshcat):
     try:
         advance_watched(sim, monitor, T)
     except RuntimeError as exc:         # a non-finite state reached a Drake call before the monitor saw it
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        monitor.reason = f"the simulation failed ({first[:160]}) at t = {ctx.get_time():.3f} s"
+        monitor.check_logged(ctx, monitor.next_check + WATCH_CHUNK)     # unless an instant before it shows it
+        if monitor.reason is None:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            monitor.reason = f"the simulation failed ({first[:160]}) at t = {ctx.get_time():.3f} s"
     wall = time.perf_counter() - start
+    end = ctx.get_time() if monitor.stopped_at is None else monitor.stopped_at
     if progress is not None:
-        progress(controller, ctx.get_time(), T)
+        progress(controller, end, T)
     times, signals = read_logs(station.loggers, ctx)
+    if monitor.stopped_at is not None:  # the logs end at the instant that stopped the run
+        keep = times <= monitor.stopped_at
+        times, signals = times[keep], {name: x[keep] for name, x in signals.items()}
     shift_ahead(signals, station.ahead, station.first)
     return times, signals, monitor.reason, wall, station
 
 
 def advance_watched(sim, monitor, until: float) -> None:
-    """Advances ``sim`` to ``until`` under ``monitor`` (``_run_drake``): a check at every instant
-    k ``monitor.period`` of the watch's grid up to ``until`` (k = 0, 1, ...: the instants a periodic
-    event of that period has, each product k * period as Drake computes it), the simulator advanced to
-    each in turn, then on to ``until`` itself when it lies between instants (no check there, as no
-    event fires there); it stops at the check that finds a reason (``monitor.reason``).  The next
-    instant is kept on the monitor, so a later call goes on from where this one stopped (the
-    benchmark times it in turns) and checks each instant once."""
+    """Advances ``sim`` to ``until`` under ``monitor`` (``_run_drake``): every instant k
+    ``monitor.period`` of the watch's grid up to ``until`` is judged (k = 0, 1, ...: the instants a
+    periodic event of that period has, each product k * period as Drake computes it), once, in order,
+    and the run stops at the first that finds a reason (``monitor.reason``, ``monitor.stopped_at``).
+    The simulator advances ``WATCH_CHUNK`` instants at a time, to an instant: the instants inside the
+    chunk are judged from the logs (``_Monitor.check_logged``), the one it ends on from the plant
+    (``_Monitor.check``); then on to ``until`` itself when it lies between instants (no check there, as
+    no event fires there).  A run that stops inside a chunk has run on to the chunk's end; the logs are
+    cut at the instant that stopped it (``_run_drake``).  The next instant is kept on the monitor, so a
+    later call goes on from where this one stopped (the benchmark times it in turns)."""
     ctx = sim.get_context()
-    period, advance, check = monitor.period, sim.AdvanceTo, monitor.check
+    period, advance = monitor.period, sim.AdvanceTo
+    last = math.floor(until / period) + 1       # the first k beyond until (k period, as computed, decides)
+    while last > 0 and (last - 1) * period > until:
+        last -= 1
+    while (last) * period <= until:
+        last += 1
     while monitor.reason is None:
-        t_k = monitor.next_check * period
-        if t_k > until:
+        k = monitor.next_check
+        if k >= last:
             if ctx.get_time() < until:
                 advance(until)
             return
-        if ctx.get_time() < t_k:
-            advance(t_k)
-        check(ctx)
-        monitor.next_check += 1
+        k_end = min(k + WATCH_CHUNK, last) - 1      # the chunk's last instant, checked on the plant
+        t_end = k_end * period
+        if ctx.get_time() < t_end:
+            advance(t_end)
+        monitor.check_logged(ctx, k_end)
+        if monitor.reason is None:
+            monitor.check(ctx)
+            monitor.next_check += 1
+
+
+WATCH_CHUNK = 10    # instants of the watch per advance of the simulator (0.1 s at the scenarios' 1 ms)
 
 
 def _run_mujoco(scenario, controller, progress):
