@@ -222,3 +222,33 @@ def test_a_worker_restarted_after_a_death_still_leaves_ctrl_c_to_the_client():
         assert list(client.run(sigint).values()) == [True]
     finally:
         close_quietly(client, cluster)
+
+
+def test_a_ctrl_c_python_drops_still_ends_the_command_as_interrupted(monkeypatch, capsys):
+    """A Ctrl-C that lands inside a ``__del__`` (or a weakref callback) raises there, where Python drops
+    the exception ("Exception ignored") and goes on: the command would run to its end and exit 0, as a
+    compare did once when the interrupt hit the garbage collection of a figure.  ``cli.main`` remembers
+    it and ends the command as interrupted: exit 130, its one line, no traceback and no word of the
+    dropped exception."""
+    import argparse
+    import importlib
+    cli = importlib.import_module("heavyarm.diagrams.cli.main")
+
+    class Dropping:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(10 ** 6):        # the handler runs here, inside __del__
+                pass
+    ran = []
+
+    def command(args):
+        Dropping()                          # collected at once: its __del__ takes the Ctrl-C
+        ran.append("to the end")
+        return 0
+    parser = argparse.ArgumentParser()
+    parser.set_defaults(func=command)
+    monkeypatch.setattr(cli, "build_parser", lambda: parser)
+    assert cli.main([]) == 130 and ran == ["to the end"]
+    err = capsys.readouterr().err
+    assert err.strip() == "heavyarm: interrupted (Ctrl-C); nothing half-written was left", err
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler    # put back

@@ -8,6 +8,8 @@ import math
 import sys
 from pathlib import Path
 
+from heavyarm.diagrams.cli.ctrl_c import CtrlC
+
 EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_CLUSTER, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 
 EXIT_CODES = """exit codes:
@@ -537,9 +539,13 @@ def main(argv=None) -> int:
     from heavyarm.diagrams.output import OutputError
     from heavyarm.diagrams.scenario import ScenarioError
     from heavyarm.diagrams.studies.cluster import ClusterError
+    ctrl_c = CtrlC()
     try:
         args = build_parser().parse_args(argv)
-        code = args.func(args)
+        with ctrl_c:
+            code = args.func(args)
+        if ctrl_c.pressed and args.func is not _play:     # a Ctrl-C that Python dropped (see _CtrlC)
+            raise KeyboardInterrupt
         sys.stdout.flush()        # here, not at exit: a reader that has gone is handled below
         return code
     except KeyboardInterrupt:
