@@ -11,6 +11,10 @@ definition, in the diagram's order (docs/figure5.md, "Timing"):
   the actuators' effort limits         the Saturation block, clip(tau_cmd, -limits, limits)
 
 tests/test_mujoco.py holds the loop built on it equal to the Drake diagram's logs.
+
+``hosted_update`` is the same chain inside the Drake diagram: the position loop's update hosting the
+impedance filter and the force loop (``SlidingModeController.host_impedance``), each product summed as
+Drake's C++ blocks sum it, so that the run is the separate blocks' bit for bit (tests/test_compiled.py).
 """
 from __future__ import annotations
 
@@ -87,6 +91,64 @@ def discrete_period(P, A, B, C, D, K, r, z, zF, F_Jc, L, k, u, held, limits, for
     _log_row(L, k, held, zF, limits)
     for i in range(12):
         L[k, Y_AT + i] = out_y[i]
+
+
+@njit(cache=True)
+def _products(M, x, y):
+    """y = M x, each row summed in column order from zero, as Drake's AffineSystem computes C x, D u,
+    A x and B u (Eigen's matrix-vector product; ``hosted_update``)."""
+    for i in range(M.shape[0]):
+        acc = 0.0
+        for j in range(M.shape[1]):
+            acc += M[i, j] * x[j]
+        y[i] = acc
+
+
+@njit(cache=True)
+def hosted_update(P, A, B, C, D, K, r, F_Jc, noise, held, zF, g, step):
+    """One period of the position loop with the impedance filter and the force loop in it, as the
+    diagram of separate blocks computes them (bit for bit: ``SlidingModeController.host_impedance``):
+
+      eqs. 12-13: y = C w + D u_i and, with ``step``, w+ = A w + B u_i, u_i = [x_r, xdot_r, xddot_r,
+                  F_I, F_e] (``parts.add_impedance``'s LinearSystem; y = [x_d, xdot_d, xddot_d, e])
+      eq. 25:     F_f = K [F_I, F_e], where K has rows (``parts.add_force_loop``'s MatrixGain)
+      eqs. 14-26: ``compiled.update`` on [q, v, x_d, xdot_d, xddot_d, F_f, F_d], which also steps the
+                  hosted force sensor's filter ``zF`` (F_e, read here before it steps) with ``step``
+
+    ``r``: the packed inputs [q, v (12), x_r, xdot_r, xddot_r (18), F_I (3), and F_d (3) under a task
+    mixing]; ``g`` = [w (6), x_d (6), xdot_d (6)]: the filter's state and the outputs the logs read,
+    written in place, as are ``held`` and ``zF``."""
+    ui, y, tmp = np.empty(24), np.empty(21), np.empty(21)
+    for i in range(21):
+        ui[i] = r[12 + i]
+    for i in range(3):
+        ui[21 + i] = zF[i]
+    w = g[0:6].copy()
+    _products(C, w, y)
+    _products(D, ui, tmp)
+    u = np.zeros(36)
+    for i in range(12):
+        u[i] = r[i]
+    for i in range(18):
+        u[12 + i] = y[i] + tmp[i]
+    if K.shape[0] == 3:
+        f = np.empty(6)
+        for i in range(3):
+            f[i], f[3 + i] = r[30 + i], zF[i]
+        _products(K, f, tmp)
+        for i in range(3):
+            u[30 + i] = tmp[i]
+    if r.shape[0] == 36:
+        for i in range(3):
+            u[33 + i] = r[33 + i]
+    update(P, u, F_Jc, noise, held, zF, step)
+    for i in range(12):
+        g[6 + i] = u[12 + i]
+    if step:
+        _products(A, w, tmp)
+        _products(B, ui, y)
+        for i in range(6):
+            g[i] = tmp[i] + y[i]
 
 
 @njit(cache=True)

@@ -53,6 +53,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from heavyarm.systems import compiled as cc
+from heavyarm.systems.compiled_loop import hosted_update
 from heavyarm.systems import kinematics as kin
 from heavyarm.systems.disturbances import joint_friction
 from heavyarm.systems.dynamics import ArmModel
@@ -212,7 +213,7 @@ class SlidingModeController(LeafSystem):
         index = self.DeclareDiscreteState(6 * len(names))
         # The same held values as one port computed by Drake itself (no Python call when read).
         self.DeclareStateOutputPort("held", index)
-        self._period, self._sensor, self._packed = period, None, None
+        self._period, self._sensor, self._packed, self._imp = period, None, None, None
         self._friction = None if friction is None else tuple(float(x) for x in friction)
         self._compiled = None
         if compiled:
@@ -261,8 +262,15 @@ class SlidingModeController(LeafSystem):
     def pack_inputs(self):
         """The sizes of the one input port ``inputs`` that the compiled update then reads instead of the
         named ones: [state (12), x_d, xdot_d, xddot_d (6 each), F_f (3, if declared), F_d (3, if declared)],
-        in that order (``parts.add_position_loop`` feeds it with a C++ Multiplexer: one Eval per step)."""
-        sizes = [12, 6, 6, 6] + ([3] if self._F_f is not None else []) + ([3] if self._F_d is not None else [])
+        in that order (``parts.add_position_loop`` feeds it with a C++ Multiplexer: one Eval per step);
+        hosting the impedance filter, [state (12), x_r, xdot_r, xddot_r (6 each), F_I (3), F_d (3, if
+        declared)]."""
+        if self._imp is not None:       # the impedance filter's inputs instead (host_impedance)
+            if (self._imp[4].shape[0] == 3) != (self._F_f is not None):
+                raise ValueError("an update taking F_f and hosting the impedance filter hosts the force loop")
+            sizes = [12, 6, 6, 6, 3] + ([3] if self._F_d is not None else [])
+        else:
+            sizes = [12, 6, 6, 6] + ([3] if self._F_f is not None else []) + ([3] if self._F_d is not None else [])
         self._packed = self.DeclareVectorInputPort("inputs", sum(sizes))
         return sizes
 
@@ -285,6 +293,38 @@ class SlidingModeController(LeafSystem):
         index = self.DeclareDiscreteState(at_rest)
         self.DeclareStateOutputPort("F_e", index)
         self._constants()
+
+    def host_impedance(self, A, B, C, D):
+        """Folds the impedance filter (eqs. 12-13: ``parts.add_impedance``'s discrete LinearSystem (A, B, C,
+        D) on [x_r, xdot_r, xddot_r, F_I, F_e]) into this update, after the hosted force sensor, whose
+        reading F_e it takes (``compiled_loop.hosted_update``: the same sums as the C++ blocks, bit for
+        bit); ``host_force_loop`` adds eq. 25.  Adds a discrete state [w (6, the filter's state, from
+        zero), x_d (6), xdot_d (6)] and its state output port ``impedance`` (18), from which the logs
+        read x_d and xdot_d: the values this update computed at the last event, the row of the instant
+        their state belongs to."""
+        if not self.can_host_impedance:
+            raise ValueError("only the compiled update hosting the force sensor, with no selection input or "
+                             "F_p output and before pack_inputs, hosts the impedance filter")
+        self._imp = [np.ascontiguousarray(M, dtype=float) for M in (A, B, C, D)] + [np.zeros((0, 6))]
+        self.DeclareStateOutputPort("impedance", self.DeclareDiscreteState(np.zeros(18)))
+
+    def host_force_loop(self, K):
+        """Folds the force loop (eq. 25: ``parts.add_force_loop``'s gain ``K``, 3 x 6 on [F_I, F_e]) into
+        the update hosting the impedance filter, which then computes F_f itself."""
+        if self._imp is None or self._F_f is None:
+            raise ValueError("only an update hosting the impedance filter and taking F_f hosts the force loop")
+        self._imp[4] = np.ascontiguousarray(K, dtype=float)
+
+    @property
+    def hosts_impedance(self) -> bool:
+        """True when the impedance filter (and with F_f the force loop) runs in this update."""
+        return self._imp is not None
+
+    @property
+    def can_host_impedance(self) -> bool:
+        """True when ``host_impedance`` may be called: the compiled update hosting the force sensor, with
+        no selection input and no F_p output, not yet packed."""
+        return self._sensor is not None and self._S_in is None and not self._with_F_p and self._packed is None
 
     @property
     def constants(self) -> np.ndarray:
@@ -347,6 +387,14 @@ class SlidingModeController(LeafSystem):
         P, update, inputs = self._P, cc.update, self._packed.Eval
         reaction, joint = self._reaction.Eval, self._sensor["joint"]
         noise = (lambda context: _ZERO3) if self._noise is None else self._noise.Eval
+        if self._imp is not None:
+            A, B, C, D, K = self._imp
+
+            def hosting(context, state):
+                hosted_update(P, A, B, C, D, K, inputs(context), reaction(context)[joint].translational(),
+                              noise(context), state.get_mutable_value(0), state.get_mutable_value(1),
+                              state.get_mutable_value(2), True)
+            return hosting
 
         def step(context, state):
             update(P, inputs(context), reaction(context)[joint].translational(), noise(context),
@@ -370,9 +418,13 @@ class SlidingModeController(LeafSystem):
         if sensor is None:
             cc.update(P, u, _ZERO3, _ZERO3, held, _ZERO3, False)
         else:       # discrete_state starts as a copy of the current state: z_n, stepped in place
-            cc.update(P, u, self._reaction.Eval(context)[sensor["joint"]].translational(),
-                      _ZERO3 if self._noise is None else self._noise.Eval(context), held,
-                      discrete_state.get_mutable_value(1), not initial)   # the filter is not stepped at t = 0
+            F_Jc = self._reaction.Eval(context)[sensor["joint"]].translational()
+            noise = _ZERO3 if self._noise is None else self._noise.Eval(context)
+            if self._imp is not None:   # the filters are not stepped at t = 0
+                hosted_update(P, *self._imp, u, F_Jc, noise, held, discrete_state.get_mutable_value(1),
+                              discrete_state.get_mutable_value(2), not initial)
+            else:
+                cc.update(P, u, F_Jc, noise, held, discrete_state.get_mutable_value(1), not initial)
         if self._with_F_p:
             J = kin.task_kinematics(u[:6], self._frame)[1]
             held[12:18] = np.linalg.solve(J.T, held[:6])

@@ -57,17 +57,18 @@ def test_the_watched_loop_in_turns_checks_the_same_instants_as_one_advance():
 
 
 def test_each_part_left_out_is_a_share_of_the_step_as_built():
-    """``step_parts``: each variant really leaves its part out (the impedance filter's and force loop's
-    blocks absent from the diagram; the position loop running the step without the reaction's
-    conversion), every variant runs the whole scenario, and each share is 1 - (step without the part)
-    / (step as built)."""
+    """``step_parts``: each variant really changes its part (the impedance filter's and force loop's
+    blocks present only in the variant that keeps them as blocks, hosted in the update otherwise; the
+    position loop running the step without the reaction's conversion), every variant runs the whole
+    scenario, and each share is 1 - (step of the variant) / (step as built)."""
     s = dataclasses.replace(load_scenario("paper"), duration=0.05)
     for kind in ("as_built", *bench.STEP_PARTS):
         diagram = bench.step_part_simulator(s, kind).get_system()
         names = {x.get_name() for x in diagram.GetSystems()}
         step = diagram.GetSubsystemByName("position_loop")._step[0].__qualname__
-        assert ({"impedance", "force_loop"} <= names) is (kind != "impedance_and_force_loop_out"), kind
+        assert ({"impedance", "force_loop"} <= names) is (kind == "filters_as_blocks"), kind
         assert ("step_without_the_reaction" in step) is kind.startswith("reaction"), (kind, step)
+        assert (step.endswith("hosting") or kind != "as_built"), step
     from heavyarm.systems.sliding_mode import SlidingModeController
     assert "step_without" not in SlidingModeController._compiled_step.__qualname__     # put back
     p = bench.step_parts(s, repeat=1)

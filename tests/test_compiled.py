@@ -149,17 +149,40 @@ def test_the_compiled_update_equals_task_space_law_with_friction_and_the_sensor(
     assert np.array_equal(z3, z)
 
 
-def _run(s, controller, fused):
+def _run(s, controller, fused, host_filters=True):
+    """Every logged signal of a run, each row at its own instant (``figure5.shift_ahead``: a hosted
+    impedance filter's x_d is logged a row later than the filter block's, already in place)."""
     from pydrake.systems.analysis import Simulator
-    from heavyarm.diagrams.recipe.figure5 import build
-    from heavyarm.diagrams.recipe.parts import set_initial_state
-    b = build(s, controller, fused=fused)
+    from heavyarm.diagrams.recipe.figure5 import build, shift_ahead
+    from heavyarm.diagrams.recipe.parts import read_logs, set_initial_state
+    b = build(s, controller, fused=fused, host_filters=host_filters)
     sim = Simulator(b.diagram)
     ctx = sim.get_mutable_context()
     set_initial_state(b.plant, b.plant.GetMyMutableContextFromRoot(ctx), s.trajectory.q_init, b.delays, ctx)
     sim.Initialize()
     sim.AdvanceTo(s.duration)
-    return {name: log.FindLog(ctx).data() for name, log in b.loggers.items()}
+    return shift_ahead(read_logs(b.loggers, ctx)[1], b.ahead, b.first)
+
+
+@pytest.mark.parametrize("controller, over", [("ipsmc", {}), ("power", {}), ("sign", {}), ("impedance", {}),
+                                              ("ipsmc", {"force.mixing": "additive"}),
+                                              ("sign", {"plant.sensors.force_noise": 30.0})])
+def test_the_hosted_filters_are_their_blocks_bit_for_bit(controller, over):
+    """The impedance filter and the force loop computed in the fused update (``host_impedance``) give
+    the run of their C++ blocks exactly: every logged signal equal, bit for bit, over the paper's first
+    2 s (the telescopes leave their stops, the plan accelerates, the chattering laws amplify any
+    difference of rounding), also under the joint-space mixing (tau_f from the update) and with force
+    noise; and the blocks are gone from the hosted diagram.  A sum taken in another order than Drake's
+    (C w + D u accumulated in one sum), F_e read after the sensor's filter stepped, or x_d logged a
+    row off, each fails it."""
+    from heavyarm.diagrams.recipe.figure5 import build
+    s = load_scenario("paper", overrides={"duration": 2.0, **over})
+    hosted, blocks = _run(s, controller, True), _run(s, controller, True, host_filters=False)
+    assert set(hosted) == set(blocks)
+    for name in blocks:
+        assert np.array_equal(hosted[name], blocks[name]), name
+    names = {x.get_name() for x in build(s, controller).diagram.GetSystems()}
+    assert not names & {"impedance", "impedance_inputs", "force_loop", "force_loop_inputs"}
 
 
 @pytest.mark.parametrize("controller", ["ipsmc", "power", "sign", "impedance"])
@@ -262,10 +285,10 @@ def test_task_kinematics_of_many_rows_is_each_rows_own(seed):
 
 
 def test_the_paper_diagram_runs_the_specialised_update():
-    """The fused paper diagram's position loop runs ``_compiled_step``'s closure once initialized (a
-    condition that sent it back to the general ``_update_compiled`` would cost only speed, and no
-    equivalence test would see it), and the place diagram, which reads the supervisor's selection,
-    the general one."""
+    """The fused paper diagram's position loop runs ``_compiled_step``'s closure hosting the filters
+    once initialized (a condition that sent it back to the general ``_update_compiled`` would cost only
+    speed, and no equivalence test would see it), and the place diagram, which reads the supervisor's
+    selection, the general one."""
     from pydrake.systems.analysis import Simulator
     from heavyarm.diagrams.recipe.figure5 import build
     for name, special in (("paper", True), ("place", False)):
@@ -273,7 +296,7 @@ def test_the_paper_diagram_runs_the_specialised_update():
         sim = Simulator(st.diagram)
         sim.Initialize()
         loop = st.diagram.GetSubsystemByName("position_loop")
-        assert ("_compiled_step.<locals>.step" in loop._step[0].__qualname__) is special, name
+        assert ("_compiled_step.<locals>.hosting" in loop._step[0].__qualname__) is special, name
 
 
 @settings(max_examples=10, deadline=None)

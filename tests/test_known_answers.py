@@ -116,7 +116,11 @@ def _command(station, q, v):
         values = {"state": x, "x_d": y, "xdot_d": J @ v, "xddot_d": kin.task_hessian_bilinear(q, v, v, "tool"),
                   "F_f": F, "F_d": F}
         names = [n for n in values if loop.HasInputPort(n)]
-        if loop.compiled:       # the fused loop reads one packed port (SlidingModeController.pack_inputs)
+        if loop.compiled and loop.hosts_impedance:  # the plan into the hosted impedance filter (from rest: x_d
+            F = loop.at_rest()      # = x_r), F_I = F_d = the sensor's reading, so no force error (F_f = F_d)
+            packed = [x, values["x_d"], values["xdot_d"], values["xddot_d"], F] + ([F] if loop.HasInputPort("F_d") else [])
+            loop.GetInputPort("inputs").FixValue(ctx, np.concatenate(packed))
+        elif loop.compiled:     # the fused loop reads one packed port (SlidingModeController.pack_inputs)
             loop.GetInputPort("inputs").FixValue(ctx, np.concatenate([values[n] for n in names]))
         else:
             for n in names:

@@ -236,11 +236,12 @@ def _add_force_sensing(builder, s, controller, arm, state, plan, law, delays, si
     return F_ref, F_e, supervisor
 
 
-def _add_control(builder, s, controller, law, state, plan, F_ref, F_e, supervisor, signals):
+def _add_control(builder, s, controller, law, state, plan, F_ref, F_e, supervisor, signals, hosted=True):
     """The controller's command tau_cmd (before the friction compensation): computed torque or VDC on
     the joint plan, or the impedance filter (eqs. 12-13), the force loop (eq. 25) and the position loop (eqs.
     14-24) mixed by eq. 26; with the place supervisor wired to the reference it switches.  Adds the
-    logged x_d, xdot_d and s to ``signals``."""
+    logged x_d, xdot_d and s to ``signals``.  ``hosted``: the filter and the force loop in the fused
+    position loop's update where it hosts the force sensor (``parts.add_impedance``)."""
     dt, belief, place = s.time_step, s.controller_model, s.place if s.place.enabled else None
     if controller in JOINT_PLAN:
         if controller == "computed_torque":
@@ -250,14 +251,16 @@ def _add_control(builder, s, controller, law, state, plan, F_ref, F_e, superviso
         if supervisor is not None:      # (the supervisor never switches this controller)
             contact.connect_supervisor(builder, supervisor, state, plan.x_r)
     else:
-        x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e, F_I=F_ref)
+        # the fused position loop computes eqs. 12-13 and 25 in its own update where it hosts the sensor
+        host = law if hosted and supervisor is None and law.can_host_impedance else None
+        x_d = parts.add_impedance(builder, s.impedance, dt, plan, F_e, F_I=F_ref, host=host)
         if supervisor is not None:
             contact.connect_supervisor(builder, supervisor, state, x_d.x_d)
             if controller in HYBRID:    # the selection switches back: z resumes position control from where it is
                 x_d = SimpleNamespace(**{**vars(x_d),
                                          "x_d": contact.add_reference_offset(builder, supervisor, x_d.x_d)})
-        F_f = parts.add_force_loop(builder, s.force.K_fp, F_ref, F_e) if controller in HYBRID else None
-        task_mixing = F_f is not None and s.force.mixing in TASK_MIXING
+        F_f = parts.add_force_loop(builder, s.force.K_fp, F_ref, F_e, host=host) if controller in HYBRID else None
+        task_mixing = controller in HYBRID and s.force.mixing in TASK_MIXING
         # the part of F_d the position loop's model already carries: the payload's m (xddot_r + g) of the plan,
         # and none of the contact reference (the model has no bed), which eq. 25 then adds whole
         carried = None if not task_mixing else plan.F_d if place is None else parts.add_zero(builder, 3, "model_carried_force")
@@ -265,7 +268,7 @@ def _add_control(builder, s, controller, law, state, plan, F_ref, F_e, superviso
                                            S=supervisor.S if (supervisor is not None and task_mixing) else None)
         if task_mixing:                 # eq. 26 in task space, inside the position loop's update
             tau_cmd = position.tau
-        elif F_f is not None:           # eq. 26 on joints (the earlier readings)
+        elif controller in HYBRID:      # eq. 26 on joints (the earlier readings)
             tau_cmd = parts.add_mixer(builder, s.force.selection, s.force.mixing, position.tau_p, position.tau_f)
         else:
             tau_cmd = position.tau_p
@@ -274,7 +277,7 @@ def _add_control(builder, s, controller, law, state, plan, F_ref, F_e, superviso
 
 
 def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True, fused: bool = True,
-          separate_loggers: bool = False) -> Station:
+          separate_loggers: bool = False, host_filters: bool = True) -> Station:
     """Figure 5 for ``controller`` on scenario ``s``.
 
     Args:
@@ -290,6 +293,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
             numpy functions (the oracle the fused diagram is tested against, to 1e-9).
         separate_loggers: a VectorLogSink per signal instead of one for all (``parts.add_loggers``;
             the benchmark's anchor, kept as the speed issue measured it).
+        host_filters: with ``fused``, the impedance filter and the force loop computed in the position
+            loop's update where it hosts the force sensor (the default: bit for bit their C++ blocks,
+            which False keeps beside it, as the test of that and the benchmark's ``step_parts`` build it).
     Returns:
         A ``Station``: the diagram, its plant and the loggers of every signal in ``SIGNALS``.
     """
@@ -333,7 +339,9 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
         law = position_law(s, controller, compiled=fused, friction=fused and not F_f_joint)
     F_ref, F_e, supervisor = _add_force_sensing(builder, s, controller, arm, state, reference, law, delays, signals,
                                                 measure_force, fused)
-    tau_cmd = _add_control(builder, s, controller, law, state, reference, F_ref, F_e, supervisor, signals)
+    tau_cmd = _add_control(builder, s, controller, law, state, reference, F_ref, F_e, supervisor, signals,
+                           hosted=fused and host_filters and plan.ahead)   # (x_d logged a row later)
+    ahead = () if not plan.ahead else LOGGED_PLAN if getattr(law, "hosts_impedance", False) else LOGGED_AHEAD
     if law is None or law.friction is None:     # else the law's update has added it
         tau_cmd = parts.add_friction_compensation(builder, belief, state, tau_cmd, continuous)
     hold = holding_force(s.plant, s.trajectory.q_init)
@@ -359,6 +367,6 @@ def build(s, controller: str = "ipsmc", meshcat=None, measure_force: bool = True
     diagram.set_name(f"heavyarm_{controller}")
     vmax = np.array([plant.GetJointByName(n).velocity_upper_limits()[0] for n in JOINT_NAMES])
     return Station(diagram, plant, loggers, controller, limits, vmax, plan.rows, parts.actuated_indices(plant),
-                   delays, LOGGED_AHEAD if plan.ahead else (),
+                   delays, ahead,
                    {n: parts.plan_row(plan.rows, n) for n in LOGGED_PLAN} if plan.ahead else None,
                    None if s.controller_model.boom.compensation == "none" else q_start)

@@ -317,17 +317,30 @@ def add_sensor_filter(builder, signal, tau_filter: float, dt: float, at_rest, in
     return filt.get_output_port()
 
 
-def add_impedance(builder, config, dt: float, plan, F_e, F_I=None):
+def add_impedance(builder, config, dt: float, plan, F_e, F_I=None, host=None):
     """Eqs. (12)-(13): the impedance filter as a discrete C++ LinearSystem (exact zero-order hold).
 
     Inputs from the plan (x_r, xdot_r, xddot_r, F_I = F_d, or the port ``F_I``: the place task's
     contact reference) and the sensor (F_e).
     Returns ports x_d, xdot_d, xddot_d (6) and offset (3, m: x_d - x_r).
+
+    ``host``: the fused position loop that hosts the force sensor (``SlidingModeController.
+    can_host_impedance``), which then computes the same filter in its own update
+    (``host_impedance``: bit for bit these blocks, without their five evaluations a step); the ports
+    returned are then x_d and xdot_d of its state (what the logs read), and ``inputs``, the ports
+    ``add_position_loop`` packs for it in place of x_d, xdot_d and xddot_d.
     """
-    u = _named(builder, Multiplexer([6, 6, 6, 3, 3]), "impedance_inputs")
-    for i, port in enumerate((plan.x_r, plan.xdot_r, plan.xddot_r, plan.F_d if F_I is None else F_I, F_e)):
-        builder.Connect(port, u.get_input_port(i))
+    F_I = plan.F_d if F_I is None else F_I
     A, B, C, D = impedance_state_space(config.M_d, config.B_d, config.K_d, dt)
+    if host is not None:
+        host.host_impedance(A, B, C, D)
+        out = _named(builder, Demultiplexer([6, 6, 6]), "impedance_outputs")
+        builder.Connect(host.GetOutputPort("impedance"), out.get_input_port())
+        return SimpleNamespace(x_d=out.get_output_port(1), xdot_d=out.get_output_port(2), xddot_d=None, offset=None,
+                               inputs=(plan.x_r, plan.xdot_r, plan.xddot_r, F_I))
+    u = _named(builder, Multiplexer([6, 6, 6, 3, 3]), "impedance_inputs")
+    for i, port in enumerate((plan.x_r, plan.xdot_r, plan.xddot_r, F_I, F_e)):
+        builder.Connect(port, u.get_input_port(i))
     imp = _named(builder, LinearSystem(A, B, C, D, dt), "impedance")
     builder.Connect(u.get_output_port(), imp.get_input_port())
     out = _named(builder, Demultiplexer([6, 6, 6, 3]), "impedance_outputs")
@@ -342,8 +355,14 @@ def add_zero(builder, size: int, name: str):
     return _named(builder, ConstantVectorSource(np.zeros(size)), name).get_output_port()
 
 
-def add_force_loop(builder, K_fp: float, F_d, F_e):
-    """Eq. (25), F_f = F_d + K_fp (F_d - F_e), as a C++ MatrixGain.  Returns the F_f port (3, N)."""
+def add_force_loop(builder, K_fp: float, F_d, F_e, host=None):
+    """Eq. (25), F_f = F_d + K_fp (F_d - F_e), as a C++ MatrixGain.  Returns the F_f port (3, N).
+
+    ``host``: the position loop hosting the impedance filter (``add_impedance``), which then computes
+    this gain in its update too (``host_force_loop``); returns None (no port of its own)."""
+    if host is not None:
+        host.host_force_loop(force_law_matrix(K_fp))
+        return None
     u = _named(builder, Multiplexer([3, 3]), "force_loop_inputs")
     builder.Connect(F_d, u.get_input_port(0))
     builder.Connect(F_e, u.get_input_port(1))
@@ -367,8 +386,12 @@ def add_position_loop(builder, controller, x_d, state, F_f=None, F_d=None, S=Non
         _named(builder, controller, "position_loop")
     if S is not None:
         builder.Connect(S, smc.GetInputPort("task_selection"))
-    ports = [("state", state)] + [(name, getattr(x_d, name)) for name in ("x_d", "xdot_d", "xddot_d")]
-    ports += [(name, p) for name, p in (("F_f", F_f), ("F_d", F_d)) if p is not None]
+    if smc.compiled and smc.hosts_impedance:    # the filter's inputs (add_impedance with host)
+        ports = [("state", state)] + [(f"impedance input {i}", p) for i, p in enumerate(x_d.inputs)]
+        ports += [("F_d", F_d)] if F_d is not None else []
+    else:
+        ports = [("state", state)] + [(name, getattr(x_d, name)) for name in ("x_d", "xdot_d", "xddot_d")]
+        ports += [(name, p) for name, p in (("F_f", F_f), ("F_d", F_d)) if p is not None]
     if smc.compiled:        # one C++ Multiplexer into one port: the update reads its inputs with one Eval
         sizes = smc.pack_inputs()
         if len(sizes) != len(ports):

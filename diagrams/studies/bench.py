@@ -160,10 +160,12 @@ def sweep_throughput(n_runs: int = SWEEP_RUNS, duration: float = SWEEP_DURATION,
 STEP_PARTS = {
     "reaction_not_read": "the weld's reaction not read (the load at rest instead)",
     "reaction_not_converted": "the reaction evaluated but not converted to Python (EvalAbstract)",
-    "impedance_and_force_loop_out": "the impedance filter and force loop's five C++ blocks left out (x_d = x_r, F_f = F_d)",
+    "filters_as_blocks": "the impedance filter and the force loop as their five C++ blocks, not in the update "
+                         "(the same run bit for bit; a negative share is what hosting them saves)",
 }
-"""What ``step_parts`` leaves out of ipsmc's paper diagram, one at a time: each an upper bound on what
-doing that part another way could save (the physics changes, so the result is a cost, not a run)."""
+"""What ``step_parts`` changes in ipsmc's paper diagram, one at a time: the reaction's variants are an
+upper bound on what reading the force another way could save (the physics changes, so the result is a
+cost, not a run); the filters' variant is the diagram before they were hosted (the same run)."""
 
 
 def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
@@ -186,26 +188,25 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
 
 
 def step_part_simulator(scenario, kind: str):
-    """The initialized simulator of ipsmc on ``scenario`` with the part ``kind`` of ``STEP_PARTS`` left
-    out ("as_built": nothing), as ``step_parts`` times it."""
-    import types
-    from heavyarm.diagrams.recipe import parts
-    from heavyarm.systems import compiled as cc
+    """The initialized simulator of ipsmc on ``scenario`` with the part ``kind`` of ``STEP_PARTS``
+    changed ("as_built": nothing), as ``step_parts`` times it."""
+    from heavyarm.systems.compiled_loop import hosted_update
     from heavyarm.systems.sliding_mode import SlidingModeController
-    make_step, add_impedance, add_force_loop = (SlidingModeController._compiled_step, parts.add_impedance,
-                                                parts.add_force_loop)
+    make_step = SlidingModeController._compiled_step
     zero3 = np.zeros(3)
 
     def step_without(read):
         def make(self):
-            P, update, inputs, rest = self._P, cc.update, self._packed.Eval, self.at_rest()
-            F = np.array(rest)      # a constant force where the reaction was: its cost is what is measured
+            P, inputs, (A, B, C, D, K) = self._P, self._packed.Eval, self._imp
+            F = np.array(self.at_rest())    # a constant force where the reaction was: its cost is what is measured
+            F.setflags(write=False)         # (read-only, as the reaction's: the same compiled signature)
             evaluate = self._reaction.EvalAbstract
 
             def step_without_the_reaction(context, state):
                 if read:
                     evaluate(context)
-                update(P, inputs(context), F, zero3, state.get_mutable_value(0), state.get_mutable_value(1), True)
+                hosted_update(P, A, B, C, D, K, inputs(context), F, zero3, state.get_mutable_value(0),
+                              state.get_mutable_value(1), state.get_mutable_value(2), True)
             return step_without_the_reaction
         return make
 
@@ -214,14 +215,9 @@ def step_part_simulator(scenario, kind: str):
             SlidingModeController._compiled_step = step_without(False)
         elif kind == "reaction_not_converted":
             SlidingModeController._compiled_step = step_without(True)
-        elif kind == "impedance_and_force_loop_out":
-            parts.add_impedance = lambda builder, config, dt, plan, F_e, F_I=None: types.SimpleNamespace(
-                x_d=plan.x_r, xdot_d=plan.xdot_r, xddot_d=plan.xddot_r, offset=None)
-            parts.add_force_loop = lambda builder, K_fp, F_d, F_e: F_d
-        return _simulator(scenario, "ipsmc", True)        # its initialization builds the step closure
-    finally:
-        SlidingModeController._compiled_step, parts.add_impedance, parts.add_force_loop = (
-            make_step, add_impedance, add_force_loop)
+        return _simulator(scenario, "ipsmc", True, host_filters=kind != "filters_as_blocks")
+    finally:     # (the initialization built the step closure)
+        SlidingModeController._compiled_step = make_step
 
 
 def step_profile(scenario, repeat: int = 3) -> dict:
@@ -285,10 +281,12 @@ def watch_cost(scenario, controller: str = "ipsmc", chunk: float | None = None) 
     return 1e6 * (spent[1] - spent[0]) / (scenario.duration / scenario.time_step)
 
 
-def _simulator(scenario, controller, measure_force, anchor=False, station=False):
+def _simulator(scenario, controller, measure_force, anchor=False, station=False, host_filters=True):
     """The initialized simulator of ``controller`` on ``scenario`` (the fast diagram; ``anchor``: with
-    the yardstick's logger per signal); with ``station``, (simulator, the built station)."""
-    built = build(scenario, controller, measure_force=measure_force, separate_loggers=anchor)
+    the yardstick's logger per signal; ``host_filters``: ``figure5.build``'s); with ``station``,
+    (simulator, the built station)."""
+    built = build(scenario, controller, measure_force=measure_force, separate_loggers=anchor,
+                  host_filters=host_filters)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx),

@@ -120,10 +120,11 @@ def benchmark_md(r: dict) -> str:
                   "", f"({st['note']}.)", ""]
     if r.get("step_parts"):
         sp = r["step_parts"]
-        lines += ["What parts of ipsmc's step cost, each left out in turn (`step_parts`: every variant advancing "
-                  "by turns with the diagram as built; an upper bound on what doing the part another way could "
-                  "save, since leaving it out changes the physics):", "",
-                  "| left out | us a step | share of the step as built |", "|---|---|---|",
+        lines += ["What parts of ipsmc's step cost, each changed in turn (`step_parts`: every variant advancing "
+                  "by turns with the diagram as built; for the reaction an upper bound on what reading the force "
+                  "another way could save, since leaving it out changes the physics; for the filters the diagram "
+                  "before they were hosted, the same run):", "",
+                  "| changed | us a step | share of the step as built |", "|---|---|---|",
                   f"| nothing (as built) | {sp['as_built']:.1f} | - |"]
         for k, text in STEP_PARTS.items():
             lines.append(f"| {text} | {sp[k]:.1f} | {100 * sp['share'][k]:.1f} % |")
