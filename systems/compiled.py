@@ -337,20 +337,58 @@ def joint_forces(chain, q, v, w, a):
 @njit(cache=True)
 def mass_matrices(chain, Q):
     """D(q) at every row of Q (n, 6, C-contiguous): column j is the inverse dynamics of the unit
-    acceleration e_j at rest without gravity (``_rnea``), Drake's CalcMassMatrix to rounding (the
-    Lyapunov check of a whole log: one call instead of a Drake call per row)."""
+    acceleration e_j at rest without gravity, Drake's CalcMassMatrix to rounding (the Lyapunov check of
+    a whole log: one call instead of a Drake call per row).  It is ``_rnea`` of that acceleration, bit
+    for bit, with what is zero at rest left out: each row's poses, centres and inertias are computed
+    once for the six columns, and in column j the bodies inboard of joint j, whose acceleration is
+    zero, add nothing (tests/test_compiled_loop.py holds it equal to six ``_rnea`` calls a row)."""
     rows, n = Q.shape
     out = np.empty((rows, n, n))
-    zero, a, tau = np.zeros(n), np.zeros(n), np.zeros(n)
+    S, c, Ic = np.empty((n, 6)), np.empty((n, 3)), np.empty((n, 9))
+    mass = np.empty(n)
+    root = n * CHAIN_STRIDE
     for k in range(rows):
         q = Q[k]
-        for j in range(n):
-            for i in range(n):
-                a[i], tau[i] = 0.0, 0.0
-            a[j] = 1.0
-            _rnea(chain, n, q, zero, a, 0.0, tau)
-            for i in range(n):
-                out[k, i, j] = tau[i]
+        R, p = _m9(chain, root), _v3(chain, root + 9)
+        for i in range(n):      # the forward pass of _rnea: the poses, the joint's motion S_i
+            b = i * CHAIN_STRIDE
+            RF = _mm3(R, _m9(chain, b))
+            pF = _add(p, _mv3(R, _v3(chain, b + 9)))
+            ax = _v3(chain, b + 24)
+            kk = _mv3(RF, ax)
+            if chain[b + 27] != 0.0:
+                RM = _mm3(RF, _axis_rotation(ax, q[i]))
+                pM = pF
+                sw, sv = kk, _cr(pF, kk)
+            else:
+                RM = RF
+                pM = _add(pF, _scale(kk, q[i]))
+                sw, sv = (0.0, 0.0, 0.0), kk
+            R = _mm3(RM, _m9(chain, b + 12))
+            p = _add(pM, _mv3(RM, _v3(chain, b + 21)))
+            mass[i] = chain[b + 28]
+            ci = _add(p, _mv3(R, _v3(chain, b + 29)))
+            Ii = _mmt3(_mm3(R, _m9(chain, b + 32)), R)
+            c[i, 0], c[i, 1], c[i, 2] = ci
+            for t in range(9):
+                Ic[i, t] = Ii[t]
+            S[i, 0], S[i, 1], S[i, 2], S[i, 3], S[i, 4], S[i, 5] = sw[0], sw[1], sw[2], sv[0], sv[1], sv[2]
+        for j in range(n):      # e_j at rest: every body from j out accelerates with A = S_j
+            dw, ao = (S[j, 0], S[j, 1], S[j, 2]), (S[j, 3], S[j, 4], S[j, 5])
+            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+            for i in range(n - 1, -1, -1):
+                if i >= j:
+                    ci = (c[i, 0], c[i, 1], c[i, 2])
+                    Ii = (Ic[i, 0], Ic[i, 1], Ic[i, 2], Ic[i, 3], Ic[i, 4], Ic[i, 5], Ic[i, 6], Ic[i, 7], Ic[i, 8])
+                    la = _scale(_add(ao, _cr(dw, ci)), mass[i])
+                    fa = _add(_mv3(Ii, dw), _cr(ci, la))
+                    a0 += fa[0]
+                    a1 += fa[1]
+                    a2 += fa[2]
+                    a3 += la[0]
+                    a4 += la[1]
+                    a5 += la[2]
+                out[k, i, j] = S[i, 0] * a0 + S[i, 1] * a1 + S[i, 2] * a2 + S[i, 3] * a3 + S[i, 4] * a4 + S[i, 5] * a5
     return out
 
 

@@ -45,3 +45,23 @@ def test_compiled_mass_matrices_are_drakes():
     D = ChainModel(model.plant, JOINT_NAMES).mass_matrices(Q)
     ref = np.array([model.mass_matrix(q) for q in Q])
     assert np.abs(D - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_compiled_mass_matrices_are_six_unit_accelerations_bit_for_bit():
+    """``compiled.mass_matrices`` computes each row's poses once and leaves out what is zero at rest: it
+    is still column j = Newton-Euler (``compiled._rnea``) of the unit acceleration e_j at rest without
+    gravity, bit for bit, at random poses of a scaled arm and at the joint limits (a term dropped that
+    is not zero, a body inboard of j counted, or a sum in another order, fails; the logged V of bound
+    (40), stored to 10 digits, then stays what the committed reports hold)."""
+    from heavyarm.systems.compiled import _rnea
+    model = ArmModel(make_model_plant(611.6, [1.2, 0.9, 1.1, 1.0, 0.8, 1.3]))
+    chain = ChainModel(model.plant, JOINT_NAMES)
+    Q = np.vstack([np.random.default_rng(11).uniform(Q_LOWER, Q_UPPER, size=(200, 6)), Q_LOWER, Q_UPPER])
+    D = chain.mass_matrices(Q)
+    zero = np.zeros(6)
+    for k, q in enumerate(Q):
+        for j in range(6):
+            a, tau = np.zeros(6), np.zeros(6)
+            a[j] = 1.0
+            _rnea(chain.flat, 6, np.ascontiguousarray(q), zero, a, 0.0, tau)
+            assert np.array_equal(D[k, :, j], tau), (k, j)
