@@ -255,6 +255,26 @@ def _m9(c, k):
 
 
 @njit(cache=True)
+def _joint_step(chain, b, R, p, qi):
+    """One body outward along the chain (its parameters at ``chain[b:]``): from the parent body's pose
+    (R, p) in the world and the joint's position ``qi``, the body's pose and the joint's motion in the
+    world, (R, p, S_w, S_v) at the world origin."""
+    RF = _mm3(R, _m9(chain, b))
+    pF = _add(p, _mv3(R, _v3(chain, b + 9)))
+    ax = _v3(chain, b + 24)
+    k = _mv3(RF, ax)
+    if chain[b + 27] != 0.0:
+        RM = _mm3(RF, _axis_rotation(ax, qi))
+        pM = pF
+        sw, sv = k, _cr(pF, k)
+    else:
+        RM = RF
+        pM = _add(pF, _scale(k, qi))
+        sw, sv = (0.0, 0.0, 0.0), k
+    return _mm3(RM, _m9(chain, b + 12)), _add(pM, _mv3(RM, _v3(chain, b + 21))), sw, sv
+
+
+@njit(cache=True)
 def _rnea(chain, n, q, v, a, gravity, tau):
     """Newton-Euler on a serial chain in world coordinates (spatial vectors at the world origin),
     added into ``tau``.
@@ -278,20 +298,7 @@ def _rnea(chain, n, q, v, a, gravity, tau):
         ao = _scale(_v3(chain, root + 12), -1.0)
     for i in range(n):
         b = i * CHAIN_STRIDE
-        RF = _mm3(R, _m9(chain, b))
-        pF = _add(p, _mv3(R, _v3(chain, b + 9)))
-        ax = _v3(chain, b + 24)
-        k = _mv3(RF, ax)
-        if chain[b + 27] != 0.0:
-            RM = _mm3(RF, _axis_rotation(ax, q[i]))
-            pM = pF
-            sw, sv = k, _cr(pF, k)
-        else:
-            RM = RF
-            pM = _add(pF, _scale(k, q[i]))
-            sw, sv = (0.0, 0.0, 0.0), k
-        R = _mm3(RM, _m9(chain, b + 12))
-        p = _add(pM, _mv3(RM, _v3(chain, b + 21)))
+        R, p, sw, sv = _joint_step(chain, b, R, p, q[i])
         # V_i = V_p + S v_i; A_i = A_p + S a_i + V_i x (S v_i)
         jw, jv = _scale(sw, v[i]), _scale(sv, v[i])
         w, vo = _add(w, jw), _add(vo, jv)
@@ -352,20 +359,7 @@ def mass_matrices(chain, Q):
         R, p = _m9(chain, root), _v3(chain, root + 9)
         for i in range(n):      # the forward pass of _rnea: the poses, the joint's motion S_i
             b = i * CHAIN_STRIDE
-            RF = _mm3(R, _m9(chain, b))
-            pF = _add(p, _mv3(R, _v3(chain, b + 9)))
-            ax = _v3(chain, b + 24)
-            kk = _mv3(RF, ax)
-            if chain[b + 27] != 0.0:
-                RM = _mm3(RF, _axis_rotation(ax, q[i]))
-                pM = pF
-                sw, sv = kk, _cr(pF, kk)
-            else:
-                RM = RF
-                pM = _add(pF, _scale(kk, q[i]))
-                sw, sv = (0.0, 0.0, 0.0), kk
-            R = _mm3(RM, _m9(chain, b + 12))
-            p = _add(pM, _mv3(RM, _v3(chain, b + 21)))
+            R, p, sw, sv = _joint_step(chain, b, R, p, q[i])
             mass[i] = chain[b + 28]
             ci = _add(p, _mv3(R, _v3(chain, b + 29)))
             Ii = _mmt3(_mm3(R, _m9(chain, b + 32)), R)
