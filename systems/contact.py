@@ -27,6 +27,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from heavyarm.systems import kinematics as kin
+from heavyarm.systems.sensors import weakly
 
 APPROACH, DESCEND, RAMP, HOLD, LIFT = range(5)
 PHASES = ("approach", "descend", "ramp", "hold", "lift-off")
@@ -186,7 +187,7 @@ class WristForceSensor(LeafSystem):
         self._reaction = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._a = self.DeclareVectorInputPort("a_proper", 3)
         self._state = self.DeclareVectorInputPort("state", 12)
-        self.DeclareVectorOutputPort("F", 6, self._calc, prerequisites_of_calc={self._state.ticket()})
+        self.DeclareVectorOutputPort("F", 6, weakly(self._calc), prerequisites_of_calc={self._state.ticket()})
 
     def _calc(self, context, output):
         F = self._reaction.Eval(context)[self._joint].translational()
@@ -228,5 +229,7 @@ class ContactMonitor(LeafSystem):
         self._results = self.DeclareAbstractInputPort("contact_results",
                                                       plant.get_contact_results_output_port().Allocate())
         self._state = self.DeclareVectorInputPort("state", 12)
-        self.DeclareVectorOutputPort("contact", 4, lambda c, o: o.SetFromVector(
-            contact_summary(self._results.Eval(c), self._body)), prerequisites_of_calc={self._state.ticket()})
+        self.DeclareVectorOutputPort("contact", 4, weakly(self._calc), prerequisites_of_calc={self._state.ticket()})
+
+    def _calc(self, context, output):
+        output.SetFromVector(contact_summary(self._results.Eval(context), self._body))

@@ -1,12 +1,23 @@
 """Sensors: end-effector state in task coordinates, and the end-effector force from the payload weld."""
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from heavyarm.systems import kinematics as kin
+
+
+def weakly(method):
+    """A system's bound ``method`` as a callback (an output port's calc, an event's handler) that
+    refers to the system weakly.  pydrake 1.51 keeps a Python system alive for good when a callback
+    its C++ side holds refers back to it (a cycle through C++ that Python's garbage collector cannot
+    see; ``figure5.Station.release``)."""
+    ref = weakref.WeakMethod(method)
+    return lambda *args: ref()(*args)
 
 
 class EndEffectorState(LeafSystem):
@@ -74,7 +85,7 @@ class ForceSensor(LeafSystem):
         if self._tau > 0:
             self._alpha = 1.0 - np.exp(-period / self._tau)
             self.DeclareDiscreteState(self._at_rest)
-            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, weakly(self._update))
             self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(
                 c.get_discrete_state_vector().value()), prerequisites_of_calc={self.xd_ticket()})
         else:
@@ -82,8 +93,7 @@ class ForceSensor(LeafSystem):
             # the output depends on the state input alone, and is not recomputed when other
             # systems' states or the time change within a step (its reaction_forces port is read
             # but is not a prerequisite).
-            self.DeclareVectorOutputPort("F_e", 3, lambda c, o: o.SetFromVector(self.raw(c)),
-                                         prerequisites_of_calc={self._state.ticket()})
+            self.DeclareVectorOutputPort("F_e", 3, weakly(self._output_raw), prerequisites_of_calc={self._state.ticket()})
 
     def at_rest(self) -> np.ndarray:
         """The reading of the payload hanging still: -m_payload g (world frame) [N]."""
@@ -93,6 +103,9 @@ class ForceSensor(LeafSystem):
         """The unfiltered force in the world frame [N]."""
         return weld_force_in_world(self._reaction.Eval(context)[self._joint].translational(),
                                    self._state.Eval(context), self._at_rest)
+
+    def _output_raw(self, context, output):
+        output.SetFromVector(self.raw(context))
 
     def _update(self, context, discrete_state):
         y = context.get_discrete_state_vector().value()

@@ -82,6 +82,24 @@ class Station:
     first: dict = None          # their rows at t = 0, where a plan signal has one (``shift_ahead``)
     q_start: np.ndarray = None  # where the plant starts, when not at the plan's first joints (recipe.sag)
 
+    def release(self) -> None:
+        """Lets the diagram be freed once nothing of it is used again (``simulate`` calls it when its
+        result is complete); the station is then unusable.  pydrake 1.51 keeps a diagram that holds a
+        Python system alive forever: pydrake links the diagram and each system through sets of
+        "ref-cycle peers", and a Python system's callbacks, held by its C++ side, refer back to it,
+        a cycle with a C++ link that the garbage collector cannot see (measured: 2.7 MB and the whole
+        diagram left behind by every 2 s run of ``paper``, 6.2 MB by a 10 s one; a sweep of thousands
+        of runs in one worker grows by gigabytes).  This drops the peer sets and empties each Python
+        system's attributes, which breaks every such cycle."""
+        for system in [*self.diagram.GetSystems(), self.diagram]:
+            attributes = getattr(system, "__dict__", None)
+            if attributes is None:
+                continue
+            attributes.pop("_pydrake_internal_ref_cycle_peers", None)
+            if not type(system).__module__.startswith("pydrake."):     # a Python system of ours
+                attributes.clear()
+        self.diagram = self.plant = self.loggers = None
+
 
 def shift_ahead(signals: dict, names, first: dict | None = None) -> dict:
     """The logs of ``names`` moved one row later, in place: a signal sampled at t_n from the plan one

@@ -187,6 +187,8 @@ def simulate(scenario, controller: str = "ipsmc", progress=None, duration: float
     if controller in SLIDING_MODE and len(times):
         result.lyapunov = lyapunov_summary(scenario, result)
     result.metrics = compute_metrics(result)
+    if station is not None:
+        station.release()       # nothing of the diagram is used again: let it be freed (Station.release)
     return result
 
 
