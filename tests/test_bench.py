@@ -96,3 +96,20 @@ def test_taking_turns_advances_each_run_to_every_chunk_end_in_alternating_order(
     assert calls == [("A", 0.25), ("B", 0.25), ("C", 0.25), ("C", 0.5), ("B", 0.5), ("A", 0.5),
                      ("A", 0.6), ("B", 0.6), ("C", 0.6)]
     assert spent[1] >= 3 * 0.004 and spent[1] > 5 * max(spent[0], spent[2])
+
+
+def test_the_bench_reports_what_a_run_leaves_behind_and_releases_its_own_diagrams():
+    """``leftover_per_run`` counts the diagrams alive after the runs (none, with ``Station.release``),
+    and the benchmark's own figures release what they built (``release_built``), so its whole runs
+    run in a process as clean as a user's."""
+    import gc
+    from pydrake.systems.framework import Diagram
+    s = dataclasses.replace(load_scenario("paper"), duration=0.03)
+    lo = bench.leftover_per_run(s, runs=2)
+    assert lo["diagrams_left"] == 0 and lo["runs"] == 2
+    gc.collect()
+    alive = sum(isinstance(o, Diagram) for o in gc.get_objects())
+    bench.paired_realtime_factors(s, "ipsmc", bench.anchor_scenario(s))
+    bench.watch_cost(s)
+    gc.collect()
+    assert sum(isinstance(o, Diagram) for o in gc.get_objects()) == alive and not bench._BUILT

@@ -108,6 +108,7 @@ def run_benchmark(repeat: int = 3, scenario_name: str = "paper", controllers=CON
     result["step"] = step_profile(scenario, repeat=max(1, min(repeat, 3)))
     result["step_parts"] = step_parts(scenario, repeat=max(1, min(repeat, 2)))
     result["first_run"] = first_run()
+    result["leftover"] = leftover_per_run(scenario)
     if compare_wall:
         import subprocess
         import sys
@@ -180,6 +181,7 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
     per_step = {k: [] for k in kinds}
     for _ in range(repeat):
         spent = take_turns([step_part_simulator(scenario, k).AdvanceTo for k in kinds], scenario.duration, chunk)
+        release_built()
         for k, cpu in zip(kinds, spent):
             per_step[k].append(1e6 * cpu / n)
     out = {k: statistics.median(v) for k, v in per_step.items()}
@@ -224,14 +226,15 @@ def step_profile(scenario, repeat: int = 3) -> dict:
     """Where a 1 ms step goes, CPU time per step [us] (medians over ``repeat`` interleaved runs of the
     whole scenario): the anchor's whole step, ipsmc's whole step, and within it the one Python
     callback (the position loop's update: reading its inputs and the weld's reaction, and the
-    compiled law ``systems.compiled.update``), the compiled law alone, and the rest (the SAP step,
-    the C++ blocks, the loggers and the framework)."""
-    from heavyarm.systems import compiled as cc
+    compiled update ``compiled_loop.hosted_update``: the impedance filter, the force loop and the law),
+    the compiled update alone, and the rest (the SAP step, the C++ blocks, the loggers and the
+    framework)."""
+    from heavyarm.systems import sliding_mode as sm
     from heavyarm.systems.sliding_mode import SlidingModeController
     n = scenario.duration / scenario.time_step
     anchor = anchor_scenario(scenario)
     rows = {"anchor": [], "ipsmc": [], "callback": [], "law": []}
-    make_step, kernel = SlidingModeController._compiled_step, cc.update
+    make_step, kernel = SlidingModeController._compiled_step, sm.hosted_update
     spent = {"callback": 0.0, "law": 0.0}
 
     def timed_step(self):
@@ -250,11 +253,11 @@ def step_profile(scenario, repeat: int = 3) -> dict:
 
     for _ in range(repeat):
         spent.update(callback=0.0, law=0.0)
-        SlidingModeController._compiled_step, cc.update = timed_step, timed_kernel
+        SlidingModeController._compiled_step, sm.hosted_update = timed_step, timed_kernel
         try:        # the anchor has no Python system: the timers time only ipsmc's
             r, a = paired_realtime_factors(scenario, "ipsmc", anchor)
         finally:
-            SlidingModeController._compiled_step, cc.update = make_step, kernel
+            SlidingModeController._compiled_step, sm.hosted_update = make_step, kernel
         rows["ipsmc"].append(1e6 * scenario.duration / r / n)
         rows["anchor"].append(1e6 * scenario.duration / a / n)
         rows["callback"].append(1e6 * spent["callback"] / n)
@@ -278,6 +281,8 @@ def watch_cost(scenario, controller: str = "ipsmc", chunk: float | None = None) 
     monitor = _Monitor(station, station.plant.GetMyContextFromRoot(ctx), controller, scenario.duration,
                        scenario.time_step, None)
     spent = take_turns([bare.AdvanceTo, lambda t: advance_watched(watched, monitor, t)], scenario.duration, chunk)
+    del sims, bare, watched, station, monitor, ctx
+    release_built()
     return 1e6 * (spent[1] - spent[0]) / (scenario.duration / scenario.time_step)
 
 
@@ -287,6 +292,7 @@ def _simulator(scenario, controller, measure_force, anchor=False, station=False,
     (simulator, the built station)."""
     built = build(scenario, controller, measure_force=measure_force, separate_loggers=anchor,
                   host_filters=host_filters)
+    _BUILT.append(built)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx),
@@ -296,12 +302,27 @@ def _simulator(scenario, controller, measure_force, anchor=False, station=False,
     return (sim, built) if station else sim
 
 
+_BUILT: list = []     # the stations _simulator built since the last release_built
+
+
+def release_built() -> None:
+    """Releases every station ``_simulator`` has built (``figure5.Station.release``), once their
+    simulators are used no more: each figure's function calls it before it returns, so that the
+    benchmark's process does not fill with the diagrams pydrake would keep, which slowed its later
+    whole runs by 4-7 % against the same runs in a fresh process."""
+    while _BUILT:
+        _BUILT.pop().release()
+
+
 def _cpu_run(scenario, controller, measure_force, anchor=False) -> float:
     """CPU seconds of AdvanceTo over the scenario (build excluded)."""
     sim = _simulator(scenario, controller, measure_force, anchor)
     start = time.process_time()
     sim.AdvanceTo(scenario.duration)
-    return time.process_time() - start
+    spent = time.process_time() - start
+    del sim
+    release_built()
+    return spent
 
 
 def anchor_whole_run(anchor) -> float:
@@ -312,6 +333,8 @@ def anchor_whole_run(anchor) -> float:
     sim, built = _simulator(anchor, "computed_torque", False, anchor=True, station=True)
     sim.AdvanceTo(anchor.duration)
     read_logs(built.loggers, sim.get_context())
+    del sim, built
+    release_built()         # as simulate releases its station
     return time.process_time() - start
 
 
@@ -355,6 +378,8 @@ def paired_realtime_factors(scenario, controller, anchor, chunk: float = PAIR_CH
     pair nearly equally, where runs one after the other each see a different 1-2 s of the machine."""
     sims = [_simulator(scenario, controller, measure_force), _simulator(anchor, "computed_torque", False, anchor=True)]
     spent = take_turns([sim.AdvanceTo for sim in sims], scenario.duration, chunk)
+    del sims
+    release_built()
     return scenario.duration / spent[0], scenario.duration / spent[1]
 
 
@@ -373,6 +398,28 @@ def take_turns(advances, duration: float, chunk: float | None = None) -> list[fl
             spent[i] += time.process_time() - start
         turn += 1
     return spent
+
+
+def leftover_per_run(scenario, controller: str = "ipsmc", runs: int = 4) -> dict:
+    """What a whole run leaves behind in its process: the growth of the resident memory (Linux's
+    /proc/self/statm) over ``runs`` runs of ``simulate``, after one to fill the process's caches, per
+    run [MB], and the diagrams alive after them (``figure5.Station.release``: a sweep's worker runs
+    thousands)."""
+    import gc
+    from pydrake.systems.framework import Diagram
+    from heavyarm.diagrams.run.simulation import simulate
+
+    def resident_mb() -> float:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+    simulate(scenario, controller)
+    gc.collect()
+    before, diagrams = resident_mb(), sum(isinstance(o, Diagram) for o in gc.get_objects())
+    for _ in range(runs):
+        simulate(scenario, controller)
+    gc.collect()
+    return {"controller": controller, "runs": runs, "mb_per_run": (resident_mb() - before) / runs,
+            "diagrams_left": sum(isinstance(o, Diagram) for o in gc.get_objects()) - diagrams}
 
 
 def first_run() -> dict:

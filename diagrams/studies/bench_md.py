@@ -99,6 +99,12 @@ def benchmark_md(r: dict) -> str:
             lines.append(f"| first run after installing costs at most {FIRST_RUN_TARGET:g} s CPU more than a warm one | "
                          f"{extra:+.1f} s | {'yes' if extra <= FIRST_RUN_TARGET else 'no'} |")
         lines.append("")
+    if r.get("leftover"):
+        lo = r["leftover"]
+        lines += [f"What a run leaves behind in its process ({lo['runs']} whole runs of {lo['controller']} after one, "
+                  f"`leftover_per_run`): {lo['mb_per_run']:.2f} MB of resident memory a run and "
+                  f"{lo['diagrams_left']} diagrams more alive (before `Station.release`: 5.0 MB and the whole "
+                  "diagram, every run).", ""]
     if r.get("sweep"):
         lines += _sweep_md(r["sweep"])
     if r.get("engines"):
@@ -111,7 +117,7 @@ def benchmark_md(r: dict) -> str:
                   f"| whole step | {st['anchor']:.1f} us | {st['ipsmc']:.1f} us |",
                   f"| the one Python callback (position loop: its inputs, the weld's reaction, the law) | - | "
                   f"{st['callback']:.1f} us |",
-                  f"| of which the compiled law of eqs. 14-26, friction compensation and sensor filter | - | "
+                  f"| of which the compiled update (eqs. 12-26, friction compensation, sensor filter) | - | "
                   f"{st['law']:.1f} us |",
                   f"| the rest: SAP step, C++ blocks, loggers, framework | {st['anchor']:.1f} us | {st['rest']:.1f} us |",
                   *([f"| `simulate`'s watch on top (a check every 10 ms, per step) | - | {st['watch']:.1f} us"
