@@ -127,3 +127,28 @@ def test_the_logged_instants_are_judged_as_the_plant_at_each_instant(monkeypatch
     assert all(np.array_equal(got[n], ref[n]) for n in ref.signals)
     if name == "paper_si_literal":
         assert not got.success and got.t[-1] == pytest.approx(0.46) and "at t = 0.460 s" in got.message
+
+
+@pytest.mark.parametrize("dt", [0.0015, 0.0001])
+def test_every_instant_is_judged_on_its_own_logged_row_at_any_time_step(monkeypatch, dt):
+    """At a time step where k * period and Drake's step times round apart (1.5 ms: just past a step, so
+    advancing to an instant stops a step later; 0.1 ms: just before one, so its row is not logged when
+    the simulator stops there), each instant k is judged on the state logged at control instant
+    k * rows_per_check, chunk ends too (from the plant, where the row is not logged yet, whose state is
+    then that row's): one run judges its instants alike."""
+    import dataclasses
+    from heavyarm.diagrams.scenario import load_scenario
+    s = dataclasses.replace(load_scenario("paper"), duration=0.25, time_step=dt)
+    judge, seen = sim._Monitor.judge, []
+
+    def recording(self, t, x, tau_cmd):
+        seen.append((t, list(x)))
+        return judge(self, t, x, tau_cmd)
+    monkeypatch.setattr(sim._Monitor, "judge", recording)
+    r = sim.simulate(s, "ipsmc")
+    per = max(1, int(round(sim.MONITOR_PERIOD / dt)))
+    period = per * dt
+    assert len(seen) == sum(1 for k in range(1000) if k * period <= 0.25)
+    for k, (t, x) in enumerate(seen):
+        assert t == k * period
+        assert x == r["state"][k * per].tolist(), k

@@ -35,9 +35,9 @@ class _Monitor:
     every instant k ``watch_period(dt)`` of simulated time (NaN, a joint out of its range, a joint
     resting on a stop the plan does not go to) and, every ``SATURATION_CHECK`` s, whether the
     actuators were saturated more than half the time since 1 s.  ``advance_watched`` advances the
-    simulator ``WATCH_CHUNK`` instants at a time and the monitor judges the instants inside a chunk
-    from the state's log (``check_logged``: the row the logger wrote at each instant), the chunk's
-    last instant from the plant itself (``check``)."""
+    simulator ``WATCH_CHUNK`` instants at a time and the monitor judges the chunk's instants from the
+    state's log (``check_logged``: the row the logger wrote at each instant), from the plant itself
+    (``check``) an instant whose row is not logged yet."""
 
     def __init__(self, station, plant_context, controller, T, dt, progress):
         self.plant, self.ctx = station.plant, plant_context
@@ -234,10 +234,14 @@ def advance_watched(sim, monitor, until: float) -> None:
     ``monitor.period`` of the watch's grid up to ``until`` is judged (k = 0, 1, ...: the instants a
     periodic event of that period has, each product k * period as Drake computes it), once, in order,
     and the run stops at the first that finds a reason (``monitor.reason``, ``monitor.stopped_at``).
-    The simulator advances ``WATCH_CHUNK`` instants at a time, to an instant: the instants inside the
-    chunk are judged from the logs (``_Monitor.check_logged``), the one it ends on from the plant
-    (``_Monitor.check``); then on to ``until`` itself when it lies between instants (no check there, as
-    no event fires there).  A run that stops inside a chunk has run on to the chunk's end; the logs are
+    The simulator advances ``WATCH_CHUNK`` instants at a time, to an instant, and the chunk's instants
+    are judged from the logs (``_Monitor.check_logged``: instant k on the row of control instant k
+    ``rows_per_check``), the last from the plant itself (``_Monitor.check``) only when its row is not
+    logged yet (a time step at which k period rounds below Drake's step time, such as 0.1 ms); then on
+    to ``until`` itself when it lies between instants (no check there, as no event fires there).  At
+    the scenarios' 1 ms every instant is a step time and the judged states are those of advancing to
+    each instant; where k period and the step times round apart (1.5 ms), an instant is judged on the
+    state of its own step, where advancing to it would have stopped one step later.  A run that stops inside a chunk has run on to the chunk's end; the logs are
     cut at the instant that stopped it (``_run_drake``).  The next instant is kept on the monitor, so a
     later call goes on from where this one stopped (the benchmark times it in turns)."""
     ctx = sim.get_context()
@@ -253,12 +257,12 @@ def advance_watched(sim, monitor, until: float) -> None:
             if ctx.get_time() < until:
                 advance(until)
             return
-        k_end = min(k + WATCH_CHUNK, last) - 1      # the chunk's last instant, checked on the plant
+        k_end = min(k + WATCH_CHUNK, last) - 1      # the chunk's last instant
         t_end = k_end * period
         if ctx.get_time() < t_end:
             advance(t_end)
-        monitor.check_logged(ctx, k_end)
-        if monitor.reason is None:
+        monitor.check_logged(ctx, k_end + 1)
+        if monitor.reason is None and monitor.next_check == k_end:   # its row not yet logged: the plant
             monitor.check(ctx)
             monitor.next_check += 1
 
