@@ -100,7 +100,7 @@ def test_taking_turns_advances_each_run_to_every_chunk_end_in_alternating_order(
 
 def test_the_bench_reports_what_a_run_leaves_behind_and_releases_its_own_diagrams():
     """``leftover_per_run`` counts the diagrams alive after the runs (none, with ``Station.release``),
-    and the benchmark's own figures release what they built (``release_built``), so its whole runs
+    and the benchmark's own figures release what they built (``bench._release``), so its whole runs
     run in a process as clean as a user's."""
     import gc
     from pydrake.systems.framework import Diagram
@@ -112,4 +112,4 @@ def test_the_bench_reports_what_a_run_leaves_behind_and_releases_its_own_diagram
     bench.paired_realtime_factors(s, "ipsmc", bench.anchor_scenario(s))
     bench.watch_cost(s)
     gc.collect()
-    assert sum(isinstance(o, Diagram) for o in gc.get_objects()) == alive and not bench._BUILT
+    assert sum(isinstance(o, Diagram) for o in gc.get_objects()) == alive

@@ -90,7 +90,9 @@ class Station:
         a cycle with a C++ link that the garbage collector cannot see (measured: 2.7 MB and the whole
         diagram left behind by every 2 s run of ``paper``, 6.2 MB by a 10 s one; a sweep of thousands
         of runs in one worker grows by gigabytes).  This drops the peer sets and empties each Python
-        system's attributes, which breaks every such cycle."""
+        system's attributes, which breaks every such cycle.  Every handle taken from the station dies
+        with it: a wrapper of one of its C++ systems (the plant, a logger, a delay of ``delays``) or of
+        a context kept past this call points at freed memory, so nothing may keep one."""
         for system in [*self.diagram.GetSystems(), self.diagram]:
             attributes = getattr(system, "__dict__", None)
             if attributes is None:

@@ -180,8 +180,11 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
     n = scenario.duration / scenario.time_step
     per_step = {k: [] for k in kinds}
     for _ in range(repeat):
-        spent = take_turns([step_part_simulator(scenario, k).AdvanceTo for k in kinds], scenario.duration, chunk)
-        release_built()
+        built = []
+        sims = [step_part_simulator(scenario, k, built) for k in kinds]
+        spent = take_turns([sim.AdvanceTo for sim in sims], scenario.duration, chunk)
+        del sims
+        _release(built)
         for k, cpu in zip(kinds, spent):
             per_step[k].append(1e6 * cpu / n)
     out = {k: statistics.median(v) for k, v in per_step.items()}
@@ -189,9 +192,9 @@ def step_parts(scenario, repeat: int = 2, chunk: float | None = None) -> dict:
     return out
 
 
-def step_part_simulator(scenario, kind: str):
+def step_part_simulator(scenario, kind: str, built: list | None = None):
     """The initialized simulator of ipsmc on ``scenario`` with the part ``kind`` of ``STEP_PARTS``
-    changed ("as_built": nothing), as ``step_parts`` times it."""
+    changed ("as_built": nothing), as ``step_parts`` times it (its station appended to ``built``)."""
     from heavyarm.systems.compiled_loop import hosted_update
     from heavyarm.systems.sliding_mode import SlidingModeController
     make_step = SlidingModeController._compiled_step
@@ -199,6 +202,8 @@ def step_part_simulator(scenario, kind: str):
 
     def step_without(read):
         def make(self):
+            if self._imp is None:
+                raise ValueError("step_parts times the diagram whose position loop hosts the filters (paper)")
             P, inputs, (A, B, C, D, K) = self._P, self._packed.Eval, self._imp
             F = np.array(self.at_rest())    # a constant force where the reaction was: its cost is what is measured
             F.setflags(write=False)         # (read-only, as the reaction's: the same compiled signature)
@@ -217,7 +222,10 @@ def step_part_simulator(scenario, kind: str):
             SlidingModeController._compiled_step = step_without(False)
         elif kind == "reaction_not_converted":
             SlidingModeController._compiled_step = step_without(True)
-        return _simulator(scenario, "ipsmc", True, host_filters=kind != "filters_as_blocks")
+        sim, station = _simulator(scenario, "ipsmc", True, station=True, host_filters=kind != "filters_as_blocks")
+        if built is not None:
+            built.append(station)
+        return sim
     finally:     # (the initialization built the step closure)
         SlidingModeController._compiled_step = make_step
 
@@ -234,7 +242,7 @@ def step_profile(scenario, repeat: int = 3) -> dict:
     n = scenario.duration / scenario.time_step
     anchor = anchor_scenario(scenario)
     rows = {"anchor": [], "ipsmc": [], "callback": [], "law": []}
-    make_step, kernel = SlidingModeController._compiled_step, sm.hosted_update
+    make_step, kernel, plain = SlidingModeController._compiled_step, sm.hosted_update, sm.cc.update
     spent = {"callback": 0.0, "law": 0.0}
 
     def timed_step(self):
@@ -251,13 +259,20 @@ def step_profile(scenario, repeat: int = 3) -> dict:
         kernel(*args)
         spent["law"] += time.process_time() - start
 
+    def timed_plain(*args):
+        start = time.process_time()
+        plain(*args)
+        spent["law"] += time.process_time() - start
+
     for _ in range(repeat):
         spent.update(callback=0.0, law=0.0)
         SlidingModeController._compiled_step, sm.hosted_update = timed_step, timed_kernel
+        sm.cc.update = timed_plain      # (a position loop that does not host the filters)
         try:        # the anchor has no Python system: the timers time only ipsmc's
             r, a = paired_realtime_factors(scenario, "ipsmc", anchor)
         finally:
             SlidingModeController._compiled_step, sm.hosted_update = make_step, kernel
+            sm.cc.update = plain
         rows["ipsmc"].append(1e6 * scenario.duration / r / n)
         rows["anchor"].append(1e6 * scenario.duration / a / n)
         rows["callback"].append(1e6 * spent["callback"] / n)
@@ -272,7 +287,7 @@ def step_profile(scenario, repeat: int = 3) -> dict:
 
 def watch_cost(scenario, controller: str = "ipsmc", chunk: float | None = None) -> float:
     """CPU microseconds per step that ``simulate``'s watch adds to the loop: the same diagram advanced
-    bare and under the watch (``simulation.advance_watched``: 10 ms at a time with a check between),
+    bare and under the watch (``simulation.advance_watched``: 0.1 s at a time, each 10 ms instant judged),
     the two taking turns ``chunk`` simulated seconds at a time."""
     from heavyarm.diagrams.run.simulation import _Monitor, advance_watched
     sims = [_simulator(scenario, controller, True, station=True) for _ in range(2)]
@@ -281,8 +296,9 @@ def watch_cost(scenario, controller: str = "ipsmc", chunk: float | None = None) 
     monitor = _Monitor(station, station.plant.GetMyContextFromRoot(ctx), controller, scenario.duration,
                        scenario.time_step, None)
     spent = take_turns([bare.AdvanceTo, lambda t: advance_watched(watched, monitor, t)], scenario.duration, chunk)
+    stations = [st for _, st in sims]
     del sims, bare, watched, station, monitor, ctx
-    release_built()
+    _release(stations)
     return 1e6 * (spent[1] - spent[0]) / (scenario.duration / scenario.time_step)
 
 
@@ -292,7 +308,6 @@ def _simulator(scenario, controller, measure_force, anchor=False, station=False,
     (simulator, the built station)."""
     built = build(scenario, controller, measure_force=measure_force, separate_loggers=anchor,
                   host_filters=host_filters)
-    _BUILT.append(built)
     sim = Simulator(built.diagram)
     ctx = sim.get_mutable_context()
     set_initial_state(built.plant, built.plant.GetMyMutableContextFromRoot(ctx),
@@ -302,26 +317,22 @@ def _simulator(scenario, controller, measure_force, anchor=False, station=False,
     return (sim, built) if station else sim
 
 
-_BUILT: list = []     # the stations _simulator built since the last release_built
-
-
-def release_built() -> None:
-    """Releases every station ``_simulator`` has built (``figure5.Station.release``), once their
-    simulators are used no more: each figure's function calls it before it returns, so that the
-    benchmark's process does not fill with the diagrams pydrake would keep, which slowed its later
+def _release(stations) -> None:
+    """Releases the stations a figure built (``figure5.Station.release``), once its simulators are used
+    no more: left alive, as pydrake keeps them, the loop pairs' 42 diagrams slowed the benchmark's later
     whole runs by 4-7 % against the same runs in a fresh process."""
-    while _BUILT:
-        _BUILT.pop().release()
+    for station in stations:
+        station.release()
 
 
 def _cpu_run(scenario, controller, measure_force, anchor=False) -> float:
     """CPU seconds of AdvanceTo over the scenario (build excluded)."""
-    sim = _simulator(scenario, controller, measure_force, anchor)
+    sim, station = _simulator(scenario, controller, measure_force, anchor, station=True)
     start = time.process_time()
     sim.AdvanceTo(scenario.duration)
     spent = time.process_time() - start
     del sim
-    release_built()
+    _release([station])
     return spent
 
 
@@ -333,8 +344,8 @@ def anchor_whole_run(anchor) -> float:
     sim, built = _simulator(anchor, "computed_torque", False, anchor=True, station=True)
     sim.AdvanceTo(anchor.duration)
     read_logs(built.loggers, sim.get_context())
-    del sim, built
-    release_built()         # as simulate releases its station
+    del sim
+    _release([built])       # as simulate releases its station
     return time.process_time() - start
 
 
@@ -376,10 +387,12 @@ def paired_realtime_factors(scenario, controller, anchor, chunk: float = PAIR_CH
     neither always runs first), each turn's CPU time added to its own run.  A change of the machine's
     speed (another process, a neighbour on the host, the CPU's clock) then falls on both runs of the
     pair nearly equally, where runs one after the other each see a different 1-2 s of the machine."""
-    sims = [_simulator(scenario, controller, measure_force), _simulator(anchor, "computed_torque", False, anchor=True)]
-    spent = take_turns([sim.AdvanceTo for sim in sims], scenario.duration, chunk)
-    del sims
-    release_built()
+    pairs = [_simulator(scenario, controller, measure_force, station=True),
+             _simulator(anchor, "computed_torque", False, anchor=True, station=True)]
+    spent = take_turns([sim.AdvanceTo for sim, _ in pairs], scenario.duration, chunk)
+    stations = [st for _, st in pairs]
+    del pairs
+    _release(stations)
     return scenario.duration / spent[0], scenario.duration / spent[1]
 
 
@@ -474,6 +487,8 @@ def profile(controller: str, scenario, seconds: float = 3.0, top: int = 12, meas
     prof.enable()
     sim.AdvanceTo(seconds)
     prof.disable()
+    del sim
+    built.release()
     stats = pstats.Stats(prof)
     steps = seconds / s.time_step
     rows = []
