@@ -123,7 +123,7 @@ def hosted_update(P, A, B, C, D, K, r, F_Jc, noise, held, zF, g, step):
         ui[i] = r[12 + i]
     for i in range(3):
         ui[21 + i] = zF[i]
-    w = g[0:6].copy()
+    w = g[0:6]          # the filter's state, overwritten only once both of its products are taken
     _products(C, w, y)
     _products(D, ui, tmp)
     u = np.zeros(36)

@@ -254,15 +254,13 @@ def step_profile(scenario, repeat: int = 3) -> dict:
             spent["callback"] += time.process_time() - start
         return timed
 
-    def timed_kernel(*args):
-        start = time.process_time()
-        kernel(*args)
-        spent["law"] += time.process_time() - start
-
-    def timed_plain(*args):
-        start = time.process_time()
-        plain(*args)
-        spent["law"] += time.process_time() - start
+    def timed(update):
+        def timed_update(*args):
+            start = time.process_time()
+            update(*args)
+            spent["law"] += time.process_time() - start
+        return timed_update
+    timed_kernel, timed_plain = timed(kernel), timed(plain)
 
     for _ in range(repeat):
         spent.update(callback=0.0, law=0.0)
@@ -422,16 +420,21 @@ def leftover_per_run(scenario, controller: str = "ipsmc", runs: int = 4) -> dict
     from pydrake.systems.framework import Diagram
     from heavyarm.diagrams.run.simulation import simulate
 
-    def resident_mb() -> float:
-        with open("/proc/self/statm") as f:
-            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+    def resident_mb():
+        try:            # Linux; elsewhere only the diagrams are counted
+            with open("/proc/self/statm") as f:
+                return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+        except (OSError, ValueError):
+            return None
     simulate(scenario, controller)
     gc.collect()
     before, diagrams = resident_mb(), sum(isinstance(o, Diagram) for o in gc.get_objects())
     for _ in range(runs):
         simulate(scenario, controller)
     gc.collect()
-    return {"controller": controller, "runs": runs, "mb_per_run": (resident_mb() - before) / runs,
+    after = resident_mb()
+    return {"controller": controller, "runs": runs,
+            "mb_per_run": None if before is None or after is None else (after - before) / runs,
             "diagrams_left": sum(isinstance(o, Diagram) for o in gc.get_objects()) - diagrams}
 
 

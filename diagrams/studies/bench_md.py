@@ -102,7 +102,8 @@ def benchmark_md(r: dict) -> str:
     if r.get("leftover"):
         lo = r["leftover"]
         lines += [f"What a run leaves behind in its process ({lo['runs']} whole runs of {lo['controller']} after one, "
-                  f"`leftover_per_run`): {lo['mb_per_run']:.2f} MB of resident memory a run and "
+                  "`leftover_per_run`): " + ("resident memory not readable here" if lo["mb_per_run"] is None
+                                             else f"{lo['mb_per_run']:.2f} MB of resident memory a run") + " and "
                   f"{lo['diagrams_left']} diagrams more alive (before `Station.release`: 5.0 MB and the whole "
                   "diagram, every run).", ""]
     if r.get("sweep"):
