@@ -90,7 +90,10 @@ def test_ctrl_c_while_compare_draws_its_figures_in_forked_processes(tmp_path):
     w = Watched(["compare", "paper", "--duration", "0.5", "--controllers", "ipsmc,sign,computed_torque",
                  "--out", str(out)], tmp_path)
     w.wait_for("writing the report")
-    time.sleep(1.5)                             # into the figures (drawn by this process and a fork)
+    deadline = time.time() + 120                # into the figures (drawn by this process and a fork)
+    while not list(tmp_path.glob(".rep.heavyarm-tmp-*/figures/*.png")) and time.time() < deadline:
+        time.sleep(0.02)
+    assert len(w.family()) >= 2, "the figures' fork was not running"
     rc, err, family = w.ctrl_c()
     assert_one_line_and_all_gone(rc, err, family)
     assert not out.exists() and not list(tmp_path.glob(".rep.heavyarm-tmp-*"))
@@ -224,12 +227,13 @@ def test_a_worker_restarted_after_a_death_still_leaves_ctrl_c_to_the_client():
         close_quietly(client, cluster)
 
 
-def test_a_ctrl_c_python_drops_still_ends_the_command_as_interrupted(monkeypatch, capsys):
+def test_a_ctrl_c_python_drops_stops_the_command_where_it_is(monkeypatch, capsys):
     """A Ctrl-C that lands inside a ``__del__`` (or a weakref callback) raises there, where Python drops
-    the exception ("Exception ignored") and goes on: the command would run to its end and exit 0, as a
-    compare did once when the interrupt hit the garbage collection of a figure.  ``cli.main`` remembers
-    it and ends the command as interrupted: exit 130, its one line, no traceback and no word of the
-    dropped exception."""
+    the exception ("Exception ignored") and goes on: the command would run to its end and write its
+    output, as a compare did once when the interrupt hit the garbage collection of a figure.  Merely
+    remembering it is not enough (CI, stop 30: the report was committed, then the exit said 130): it is
+    raised again at the next bytecode outside the finalizer, so the command stops there; exit 130, its
+    one line, no traceback and no word of the dropped exception."""
     import argparse
     import importlib
     cli = importlib.import_module("heavyarm.diagrams.cli.main")
@@ -243,12 +247,17 @@ def test_a_ctrl_c_python_drops_still_ends_the_command_as_interrupted(monkeypatch
 
     def command(args):
         Dropping()                          # collected at once: its __del__ takes the Ctrl-C
+        t0 = time.perf_counter()
+        while time.perf_counter() - t0 < 10.0:      # the command's work goes on (a figure, a run)
+            pass
         ran.append("to the end")
         return 0
     parser = argparse.ArgumentParser()
     parser.set_defaults(func=command)
     monkeypatch.setattr(cli, "build_parser", lambda: parser)
-    assert cli.main([]) == 130 and ran == ["to the end"]
+    t0 = time.perf_counter()
+    assert cli.main([]) == 130 and ran == []
+    assert time.perf_counter() - t0 < 2.0               # stopped where it was, not at its end
     err = capsys.readouterr().err
     assert err.strip() == "heavyarm: interrupted (Ctrl-C); nothing half-written was left", err
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler    # put back
