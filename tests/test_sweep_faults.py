@@ -138,6 +138,23 @@ def test_foreign_or_folder_or_empty_tables_are_refused_by_the_cli_untouched(tmp_
             assert (out / RESULTS).read_bytes() == data
 
 
+def test_a_process_that_read_a_table_exits_whole(tmp_path):
+    """Reading a table leaves nothing behind that outlives the process: ``pq.read_table`` scanned on
+    pyarrow's thread pool, and a pool thread could drop the last hold of the buffer during interpreter
+    exit, which aborts the process ("terminate called without an active exception", exit 134 for a
+    refused table: CI once, 11 exits in 40 of this script).  30 processes each read a foreign table."""
+    table = tmp_path / RESULTS
+    pq.write_table(pa.table({"x": [1.0, 2.0]}), table)
+    script = ("from heavyarm.diagrams.output import OutputError\n"
+              "from heavyarm.diagrams.studies.table import read_table\n"
+              f"try:\n    read_table({str(table)!r})\nexcept OutputError:\n    pass\nelse:\n    raise SystemExit(5)\n")
+    codes = []
+    for _ in range(15):
+        procs = [subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE) for _ in range(2)]
+        codes += [(p.wait(timeout=60), p.stderr.read().decode()[-200:]) for p in procs]
+    assert [c for c in codes if c[0] != 0] == []
+
+
 def test_the_temporary_table_of_a_killed_write_is_removed_once_its_process_is_gone(tmp_path):
     table = tmp_path / RESULTS
     write_table(table, [{"id": "a", "controller": "c", "success": True, "message": "", "worker_pid": 1}])

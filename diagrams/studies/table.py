@@ -89,7 +89,10 @@ def read_table(path) -> list[dict]:
     if not data:
         raise _refuse(path, "is empty, not a results table")
     try:
-        table = pq.read_table(pa.BufferReader(data))
+        # read here, in this thread (pq.read_table's dataset scan lets a pool thread drop the last
+        # hold of the buffer later, which at interpreter exit aborts the process: 3 exits in 30)
+        with pq.ParquetFile(pa.BufferReader(data)) as parquet:
+            table = parquet.read(use_threads=False)
     except Exception as exc:   # noqa: BLE001 (pyarrow raises several kinds for a damaged file)
         why = " ".join(str(exc).split())[:120]
         raise _refuse(path, f"is not a readable Parquet table ({why})") from None
