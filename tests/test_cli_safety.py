@@ -95,6 +95,8 @@ def test_a_scenario_name_that_is_a_path_is_refused(tmp_path):
     (["play", "paper", "--fps", "0"], "--fps = 0: must be in [1, 120]"),
     (["play", "paper", "--serve-seconds", "-1"], "--serve-seconds = -1: must be in"),
     (["bench", "--repeat", "0"], "--repeat = 0: must be in [1, 100]"),
+    (["tune", str(Path(__file__).parents[1] / "docs/studies/tuned.yaml"), "--seed", "-1"],
+     "--seed = -1: must be in [0, 4294967295]"),
     (["run", "nonesuch"], "nonesuch: no such scenario"),
     (["run", "paper", "--duration", "ten"], "invalid float value: 'ten'"),
 ])

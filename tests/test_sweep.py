@@ -241,8 +241,16 @@ def test_tune_gives_every_controller_the_same_budget_and_writes_loadable_gains(c
         rows = [run_row({"id": "x", "controller": c, "scenario_yaml": dump_scenario(
             load_scenario("paper", overrides={**cond, **r["tuned_gains"], "duration": 0.1}))}) for cond in spec.held_out]
         assert r["held_tuned"] == sum(run_cost(x, spec.objective) for x in rows) / len(rows)
+        assert r["held_rms_tuned"] == pytest.approx([math.hypot(*(x[f"m.tracking.{a}.rms"] for a in "xyz")) for x in rows],
+                                                    rel=1e-12)
+        assert r["held_ok_tuned"] == [x["success"] for x in rows]
     out = write_tune_report(spec, result, tmp_path / "tuned")
-    assert "J train, tuned" in (out / "report.md").read_text()
+    text = (out / "report.md").read_text()
+    assert "J train, tuned" in text
+    # each held-out machine's cell: the tuned gains' RMS |e| in mm, the base gains' in brackets
+    held = result["controllers"]["computed_torque"]
+    cell = f"{held['held_rms_tuned'][0] * 1e3:.3g} mm ({held['held_rms_base'][0] * 1e3:.3g} mm)"
+    assert f"| computed_torque | {cell} |" in text, text
     s = load_scenario(str(out / "tuned" / "sign.yaml"))
     assert s.sliding_mode.laws.eps == result["controllers"]["sign"]["tuned_gains"]["sliding_mode.laws.eps"]
     with pytest.raises(ScenarioError, match="gains.sign at high ends"):

@@ -415,9 +415,13 @@ def _tune(args) -> int:
     from heavyarm.diagrams.scenario import dump_scenario
     from heavyarm.diagrams.studies.tune import scenario_of
     spec = load_tune_spec(args.spec)
+    import dataclasses
     if args.engine is not None:
-        import dataclasses
         spec = dataclasses.replace(spec, engine=args.engine)
+    if args.seed is not None:          # another search path on the same budget (its own study in the journal)
+        if not 0 <= args.seed < 2**32:
+            raise UsageError(f"--seed = {args.seed}: must be in [0, 4294967295]")
+        spec = dataclasses.replace(spec, seed=args.seed)
     _engine_controllers(getattr(spec, "engine", "drake"), list(spec.controllers), True,
                         f"{spec.where}: controllers")
     scenarios = [scenario_of(spec, c, {}) for c in spec.training + spec.held_out]
@@ -524,6 +528,8 @@ def build_parser() -> argparse.ArgumentParser:
     tu = sub.add_parser("tune", help="equal-budget gain tuning of every controller with Optuna on Dask; "
                         "held-out comparison", epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter)
     _cluster_args(tu)
+    tu.add_argument("--seed", type=int, default=None, metavar="N",
+                    help="the samplers' seed instead of the spec's: another search path with the same budget")
     tu.set_defaults(func=_tune)
     return p
 

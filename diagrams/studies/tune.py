@@ -320,7 +320,9 @@ def tune(spec: TuneSpec, workers: int | None = None, scheduler: str | None = Non
                 "held_base": cost[0], "held_tuned": cost[1],
                 "held_failures_base": sum(not r.get("success") for r in held[0]),
                 "held_failures_tuned": sum(not r.get("success") for r in held[1]),
-                "held_rms_tuned": [rms_norm(r) for r in held[1]], "held_rms_base": [rms_norm(r) for r in held[0]]}
+                "held_rms_tuned": [rms_norm(r) for r in held[1]], "held_rms_base": [rms_norm(r) for r in held[0]],
+                "held_ok_tuned": [bool(r.get("success")) for r in held[1]],
+                "held_ok_base": [bool(r.get("success")) for r in held[0]]}
         out["wall_time"] = time.perf_counter() - t0
         return out
     finally:
@@ -338,6 +340,23 @@ def tuned_scenario_yaml(spec: TuneSpec, controller: str, gains: dict) -> str:
 
 def _g(x) -> str:
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.4g}"
+
+
+def _mm(rms: float, ok: bool) -> str:
+    return f"{rms * 1e3:.3g} mm" if ok and math.isfinite(rms) else "diverged"
+
+
+def held_out_table(spec: TuneSpec, result: dict) -> list[str]:
+    """The report's lines on each held-out machine: RMS |e| of the tuned gains, the base gains' after
+    it in brackets, or "diverged" for a run that failed; controllers in the order of ``result``."""
+    lines = ["## Each held-out machine", "", "RMS |e| = sqrt(rms_x^2 + rms_y^2 + rms_z^2) over the run, tuned gains "
+             "(base gains).", "", "| controller | " + " | ".join(f"`{json.dumps(c)[1:-1]}`" for c in spec.held_out)
+             + " |", "|---|" + "---:|" * len(spec.held_out)]
+    for c, r in result["controllers"].items():
+        cells = [f"{_mm(t, to)} ({_mm(b, bo)})" for t, to, b, bo in
+                 zip(r["held_rms_tuned"], r["held_ok_tuned"], r["held_rms_base"], r["held_ok_base"])]
+        lines.append(f"| {c} | " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def failure_summary(trials: list[dict], n_training: int) -> list[str]:
@@ -394,7 +413,8 @@ def write_tune_report(spec: TuneSpec, result: dict, out) -> Path:
             lines.append(f"| {c} | {_g(r['train_base'])} | {_g(r['train_tuned'])} | {_g(r['held_base'])} | "
                          f"{_g(r['held_tuned'])} | {r['held_failures_base']} / {r['held_failures_tuned']} | "
                          f"[tuned/{c}.yaml](tuned/{c}.yaml) |")
-        lines += ["", *failure_summary(result["trials"], len(spec.training)), "## Base against tuned gains", ""]
+        lines += ["", *held_out_table(spec, dict(result, controllers=dict(ranked))),
+                  *failure_summary(result["trials"], len(spec.training)), "## Base against tuned gains", ""]
         for c, r in ranked:
             lines += [f"### {c}", "", "| gain | base | tuned | searched |", "|---|---:|---:|---|"]
             for k, v in r["tuned_gains"].items():

@@ -1,5 +1,5 @@
 # Equal-budget tuning of every controller, then the held-out comparison:
-# `heavyarm tune docs/studies/tuned.yaml --out reports/tuned` (5 x 20 x 2 + 5 x 2 x 5 = 250 runs of 10 s).
+# `heavyarm tune docs/studies/tuned.yaml --out reports/tuned` (6 x 20 x 2 + 6 x 2 x 5 = 300 runs of 10 s).
 # A small budget, sized for the 2-core machine the committed study ran on: raise `trials` for a real one.
 name: tuned
 description: >-
@@ -10,7 +10,7 @@ description: >-
   with what an ideal rigid machine does not have: the hydraulic lag and rate limit (20 ms, 5 limits/s),
   the flexible boom, and a 2 ms measurement delay on every sensor.
 base: paper
-controllers: [ipsmc, power, sign, computed_torque, impedance]
+controllers: [ipsmc, power, sign, computed_torque, impedance, vdc]
 duration: 10.0
 trials: 20
 seed: 0

@@ -2,4 +2,4 @@
 # heavyarm run <this file> --controller computed_torque
 base: paper
 baselines:
-  omega_n: 98.53225302129323
+  omega_n: 99.81945114925807

@@ -2,8 +2,8 @@
 # heavyarm run <this file> --controller impedance
 base: paper
 baselines:
-  omega_n: 78.02888696690239
+  omega_n: 96.53939963596234
 impedance:
-  M_d: 6635.57393794428
-  B_d: 83857.17262180276
-  K_d: 3652414.726532741
+  M_d: 247.94750904627767
+  B_d: 457586.2679010659
+  K_d: 2020228.7289218213

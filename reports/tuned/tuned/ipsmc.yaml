@@ -2,15 +2,15 @@
 # heavyarm run <this file> --controller ipsmc
 base: paper
 sliding_mode:
-  Lambda: 36.90504145008415
+  Lambda: 0.00014603988472048995
   laws:
-    eps: 34.86605569455214
-    k1: 2.8896007293636945
-    k2: 1.3880643817627705
-    mu: 0.05604233350302036
-    phi: 0.10917622500347057
+    eps: 24.038563168616456
+    k1: 38.27277652004831
+    k2: 6.367570554551774
+    mu: 0.004403310528812129
+    phi: 0.27684318992868606
   reaching_scale: inertia
   units: mm
 force:
-  K_fp: 0.8884162667435683
+  K_fp: 1.5650906263978144
   engage: contact

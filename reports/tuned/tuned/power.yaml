@@ -2,12 +2,12 @@
 # heavyarm run <this file> --controller power
 base: paper
 sliding_mode:
-  Lambda: 75.06056656200147
+  Lambda: 13.001870004123553
   laws:
-    eps: 243.4173938737065
-    power_alpha: 0.8936002596190109
-  reaching_scale: inertia
+    eps: 804.6777417892732
+    power_alpha: 0.795355632171136
+  reaching_scale: force
   units: mm
 force:
-  K_fp: 0.6181689654117983
+  K_fp: 1.061711383111198
   engage: contact

@@ -2,11 +2,11 @@
 # heavyarm run <this file> --controller sign
 base: paper
 sliding_mode:
-  Lambda: 32.92134070026144
+  Lambda: 4.0507570477199435
   laws:
-    eps: 32.54282056414212
+    eps: 51.828230809242974
   reaching_scale: force
   units: mm
 force:
-  K_fp: 1.190018532268387
+  K_fp: 0.3735487502078183
   engage: contact

@@ -1,0 +1,5 @@
+# vdc tuned by `heavyarm tune` (20 trials, objective in report.md)
+# heavyarm run <this file> --controller vdc
+base: paper
+baselines:
+  omega_n: 99.81945114925807
