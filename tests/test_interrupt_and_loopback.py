@@ -261,3 +261,44 @@ def test_a_ctrl_c_python_drops_stops_the_command_where_it_is(monkeypatch, capsys
     err = capsys.readouterr().err
     assert err.strip() == "heavyarm: interrupted (Ctrl-C); nothing half-written was left", err
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler    # put back
+
+
+def test_a_dropped_ctrl_c_ends_a_blocking_wait_at_once(monkeypatch, capsys):
+    """The dropped Ctrl-C is sent again as a real signal, so a blocking call (here a pipe read that is
+    answered only after 10 s, as the result of a forked worker that ignores SIGINT) returns at once
+    (a flag read between bytecodes, ``_thread.interrupt_main``, waited the whole 10 s); and a Ctrl-C
+    that cuts ``CtrlC.__exit__`` short still leaves Python's handler and hook put back."""
+    import argparse
+    import importlib
+    cli = importlib.import_module("heavyarm.diagrams.cli.main")
+    ctrl_c = importlib.import_module("heavyarm.diagrams.cli.ctrl_c")
+
+    class Dropping:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGINT)
+    r, w = os.pipe()
+    threading.Timer(10.0, os.write, (w, b"x")).start()
+
+    def waiting(args):
+        Dropping()
+        os.read(r, 1)                       # the worker's answer
+        return 0
+
+    def cut_short(frame, event, arg):       # a Ctrl-C as CtrlC.__exit__ starts, before its first line
+        if event == "call" and frame.f_code is ctrl_c.CtrlC.__exit__.__code__:
+            sys.settrace(None)
+            os.kill(os.getpid(), signal.SIGINT)
+
+    def quick(args):
+        Dropping()
+        sys.settrace(cut_short)
+        return 0
+    for command, within in ((waiting, 2.0), (quick, 2.0)):
+        parser = argparse.ArgumentParser()
+        parser.set_defaults(func=command)
+        monkeypatch.setattr(cli, "build_parser", lambda: parser)
+        hook, t0 = sys.unraisablehook, time.perf_counter()
+        assert cli.main([]) == 130
+        assert time.perf_counter() - t0 < within
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler and sys.unraisablehook is hook
+    assert capsys.readouterr().err.count("heavyarm: interrupted (Ctrl-C)") == 2

@@ -243,7 +243,7 @@ def test_tune_gives_every_controller_the_same_budget_and_writes_loadable_gains(c
         assert r["held_tuned"] == sum(run_cost(x, spec.objective) for x in rows) / len(rows)
         assert r["held_rms_tuned"] == pytest.approx([math.hypot(*(x[f"m.tracking.{a}.rms"] for a in "xyz")) for x in rows],
                                                     rel=1e-12)
-        assert r["held_ok_tuned"] == [x["success"] for x in rows]
+        assert r["held_status_tuned"] == ["ok" if x["success"] else "diverged" for x in rows]
     out = write_tune_report(spec, result, tmp_path / "tuned")
     text = (out / "report.md").read_text()
     assert "J train, tuned" in text
@@ -251,6 +251,9 @@ def test_tune_gives_every_controller_the_same_budget_and_writes_loadable_gains(c
     held = result["controllers"]["computed_torque"]
     cell = f"{held['held_rms_tuned'][0] * 1e3:.3g} mm ({held['held_rms_base'][0] * 1e3:.3g} mm)"
     assert f"| computed_torque | {cell} |" in text, text
+    from heavyarm.diagrams.studies.tune import _mm
+    assert [_mm(0.0123, "ok"), _mm(2.5, "ok"), _mm(0.1, "diverged"), _mm(float("nan"), "raised"),
+            _mm(float("nan"), "ok")] == ["12.3 mm", "2500 mm", "diverged", "raised", "n/a"]
     s = load_scenario(str(out / "tuned" / "sign.yaml"))
     assert s.sliding_mode.laws.eps == result["controllers"]["sign"]["tuned_gains"]["sliding_mode.laws.eps"]
     with pytest.raises(ScenarioError, match="gains.sign at high ends"):

@@ -572,6 +572,8 @@ def main(argv=None) -> int:
         print(f"heavyarm: error: {exc.filename or ''}{': ' if exc.filename else ''}{exc.strerror or exc}; "
               "nothing half-written was left (the earlier output, if any, is whole)", file=sys.stderr)
         return 1
+    finally:
+        ctrl_c.close()            # put back even if a Ctrl-C cut its ``__exit__`` short
 
 
 if __name__ == "__main__":

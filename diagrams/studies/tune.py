@@ -321,8 +321,8 @@ def tune(spec: TuneSpec, workers: int | None = None, scheduler: str | None = Non
                 "held_failures_base": sum(not r.get("success") for r in held[0]),
                 "held_failures_tuned": sum(not r.get("success") for r in held[1]),
                 "held_rms_tuned": [rms_norm(r) for r in held[1]], "held_rms_base": [rms_norm(r) for r in held[0]],
-                "held_ok_tuned": [bool(r.get("success")) for r in held[1]],
-                "held_ok_base": [bool(r.get("success")) for r in held[0]]}
+                "held_status_tuned": [run_status(r) for r in held[1]],
+                "held_status_base": [run_status(r) for r in held[0]]}
         out["wall_time"] = time.perf_counter() - t0
         return out
     finally:
@@ -342,19 +342,27 @@ def _g(x) -> str:
     return "n/a" if x is None or (isinstance(x, float) and not math.isfinite(x)) else f"{x:.4g}"
 
 
-def _mm(rms: float, ok: bool) -> str:
-    return f"{rms * 1e3:.3g} mm" if ok and math.isfinite(rms) else "diverged"
+def run_status(row: dict) -> str:
+    """"ok", "diverged" (the run failed: the watch stopped it) or "raised" (it never ran through)."""
+    return "raised" if row.get("raised") else "ok" if row.get("success") else "diverged"
+
+
+def _mm(rms: float, status: str) -> str:
+    if status != "ok":
+        return status
+    return "n/a" if not math.isfinite(rms) else f"{rms * 1e3:.3g} mm" if rms < 1.0 else f"{rms * 1e3:.0f} mm"
 
 
 def held_out_table(spec: TuneSpec, result: dict) -> list[str]:
     """The report's lines on each held-out machine: RMS |e| of the tuned gains, the base gains' after
-    it in brackets, or "diverged" for a run that failed; controllers in the order of ``result``."""
+    it in brackets, or what stopped the run ("diverged", "raised"); controllers in the order of
+    ``result``."""
     lines = ["## Each held-out machine", "", "RMS |e| = sqrt(rms_x^2 + rms_y^2 + rms_z^2) over the run, tuned gains "
              "(base gains).", "", "| controller | " + " | ".join(f"`{json.dumps(c)[1:-1]}`" for c in spec.held_out)
              + " |", "|---|" + "---:|" * len(spec.held_out)]
     for c, r in result["controllers"].items():
-        cells = [f"{_mm(t, to)} ({_mm(b, bo)})" for t, to, b, bo in
-                 zip(r["held_rms_tuned"], r["held_ok_tuned"], r["held_rms_base"], r["held_ok_base"])]
+        cells = [f"{_mm(t, ts)} ({_mm(b, bs)})" for t, ts, b, bs in
+                 zip(r["held_rms_tuned"], r["held_status_tuned"], r["held_rms_base"], r["held_status_base"])]
         lines.append(f"| {c} | " + " | ".join(cells) + " |")
     return lines + [""]
 
