@@ -61,10 +61,11 @@ def table_of(rows: list[dict]):
 
 
 def write_table(path: Path, rows: list[dict]) -> None:
-    """Writes ``rows`` as Parquet to ``path`` atomically (a reader sees the old table or the new one)."""
+    """Writes ``rows`` as Parquet to ``path`` atomically (a reader sees the old table or the new one),
+    each page with its CRC, which ``read_table`` checks: a damaged table is refused, never read wrong."""
     import pyarrow.parquet as pq
     buf = io.BytesIO()
-    pq.write_table(table_of(rows), buf)
+    pq.write_table(table_of(rows), buf, write_page_checksum=True)
     replace_file(Path(path), buf.getvalue())
 
 
@@ -91,7 +92,8 @@ def read_table(path) -> list[dict]:
     try:
         # read here, in this thread (pq.read_table's dataset scan lets a pool thread drop the last
         # hold of the buffer later, which at interpreter exit aborts the process: 3 exits in 30)
-        with pq.ParquetFile(pa.BufferReader(data)) as parquet:
+        # and every page's CRC checked (a table written before they were has none, and is read as it is)
+        with pq.ParquetFile(pa.BufferReader(data), page_checksum_verification=True) as parquet:
             table = parquet.read(use_threads=False)
     except Exception as exc:   # noqa: BLE001 (pyarrow raises several kinds for a damaged file)
         why = " ".join(str(exc).split())[:120]
