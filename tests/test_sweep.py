@@ -1,5 +1,6 @@
 """Sweeps on the real engine (issue 14 item 7): a real dask.distributed LocalCluster with 2 worker
 processes, short runs (0.05-0.2 s simulated), no mock of Dask or of the simulation."""
+import asyncio
 import json
 import math
 import os
@@ -49,6 +50,74 @@ def client():
     yield client
     client.close()
     cluster.close()
+
+
+def _worker_log_filter() -> tuple[bool, bool, bool]:
+    """In a worker: whether its distributed.worker logger passes the lost heartbeat, another error, and
+    whether SIGINT is ignored."""
+    import logging
+    import signal
+    log = logging.getLogger("distributed.worker")
+
+    def passes(msg):
+        return log.filter(logging.LogRecord("distributed.worker", logging.ERROR, __file__, 1, msg, None, None))
+    return (bool(passes("Failed to communicate with scheduler during heartbeat.")),
+            bool(passes("Worker stream died during communication: tcp://127.0.0.1:1")),
+            signal.getsignal(signal.SIGINT) is signal.SIG_IGN)
+
+
+def test_local_workers_ignore_ctrl_c_and_drop_only_the_lost_heartbeat(client):
+    """Every worker of the local cluster (preloaded with worker_setup) ignores SIGINT and drops the
+    traceback of a heartbeat that meets a closed scheduler (printed into the terminal after a Ctrl-C
+    of a sweep: CI, 1 full run in 4), and only that record."""
+    answers = client.run(_worker_log_filter)
+    assert len(answers) == 2 and set(answers.values()) == {(False, True, True)}
+
+
+def _ctrl_c_before_a_sync_call_starts(client) -> list:
+    """A Ctrl-C in the main thread while ``client.sync``'s call has not started on the event loop (the
+    loop held 0.5 s): the tornado.application records that reach a handler afterwards."""
+    import logging
+    import threading
+    from distributed.utils import sync
+    seen = []
+
+    class Keep(logging.Handler):
+        def emit(self, record):
+            seen.append(record)
+    log, keep = logging.getLogger("tornado.application"), Keep()
+    log.addHandler(keep)
+    try:
+        client.loop.add_callback(time.sleep, 0.5)                       # the loop busy: the call waits
+        threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT)).start()
+        with pytest.raises(KeyboardInterrupt):
+            sync(client.loop, asyncio.sleep, 0)
+        time.sleep(1.0)                                                 # the loop runs f, then cancel
+    finally:
+        log.removeHandler(keep)
+    return [r for r in seen if r.exc_info and isinstance(r.exc_info[1], NameError)]
+
+
+def test_a_ctrl_c_before_a_cluster_call_starts_prints_nothing_more(client):
+    """distributed 2026.11's ``sync`` cancels an interrupted call with a callback that reads a
+    ``future`` not yet assigned when the Ctrl-C came before the call started: a NameError traceback
+    printed after the one line (1 Ctrl-C of a sweep in 20).  start_client's filter drops it, and only
+    it; without the filter the same Ctrl-C logs it (so the test sees the real race, not a stand-in)."""
+    import logging
+    from heavyarm.diagrams.studies.cluster import quiet_sync_cancel
+    assert _ctrl_c_before_a_sync_call_starts(client) == []
+    log = logging.getLogger("tornado.application")
+    log.removeFilter(quiet_sync_cancel)
+    try:
+        unfiltered = _ctrl_c_before_a_sync_call_starts(client)
+    finally:
+        log.addFilter(quiet_sync_cancel)
+    if not unfiltered:
+        pytest.skip("this distributed no longer logs the NameError: the filter can go")
+    assert "'future'" in str(unfiltered[0].exc_info[1])
+    other = logging.LogRecord("tornado.application", logging.ERROR, __file__, 1, "x", None,
+                              (ValueError, ValueError("future"), None))
+    assert quiet_sync_cancel(other)
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -64,6 +64,16 @@ def sigint_ignored():
         signal.signal(signal.SIGINT, old)
 
 
+def quiet_sync_cancel(record) -> bool:
+    """A filter of the ``tornado.application`` logger: drops the traceback of distributed's
+    ``sync`` cancelling a call that a Ctrl-C interrupted before the call had started (distributed
+    2026.11: its ``cancel`` reads a ``future`` not yet assigned, NameError, logged from the event loop
+    into the terminal after the one line: 1 Ctrl-C of a sweep in 20).  The call is cancelled all the
+    same (it never started); every other record passes."""
+    exc = record.exc_info[1] if record.exc_info else None
+    return not (isinstance(exc, NameError) and "'future'" in str(exc))
+
+
 def start_client(workers: int | None = None, scheduler: str | None = None):
     """A Dask client: on ``scheduler`` (tcp://HOST:PORT or tls://), reached within ``CONNECT_TIMEOUT``
     s or ``ClusterError``; or on a new LocalCluster of ``workers`` single-threaded worker processes
@@ -73,6 +83,10 @@ def start_client(workers: int | None = None, scheduler: str | None = None):
     """
     from dask.distributed import Client, LocalCluster
     import dask
+    import logging
+    tornado_log = logging.getLogger("tornado.application")
+    if quiet_sync_cancel not in tornado_log.filters:
+        tornado_log.addFilter(quiet_sync_cancel)
     dask.config.set({"distributed.worker.daemon": False, "logging.distributed": "error",
                      "distributed.comm.timeouts.connect": f"{CONNECT_TIMEOUT:g}s"})
     if scheduler:
