@@ -76,7 +76,7 @@ def test_local_workers_ignore_ctrl_c_and_drop_only_the_lost_heartbeat(client):
 
 def _ctrl_c_before_a_sync_call_starts(client) -> list:
     """A Ctrl-C in the main thread while ``client.sync``'s call has not started on the event loop (the
-    loop held 0.5 s): the tornado.application records that reach a handler afterwards."""
+    loop held until the Ctrl-C has landed): the NameError records of tornado.application afterwards."""
     import logging
     import threading
     from distributed.utils import sync
@@ -87,13 +87,16 @@ def _ctrl_c_before_a_sync_call_starts(client) -> list:
             seen.append(record)
     log, keep = logging.getLogger("tornado.application"), Keep()
     log.addHandler(keep)
+    hold = threading.Event()
     try:
-        client.loop.add_callback(time.sleep, 0.5)                       # the loop busy: the call waits
+        client.loop.add_callback(hold.wait, 60)             # the loop held: the call cannot start
         threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT)).start()
         with pytest.raises(KeyboardInterrupt):
             sync(client.loop, asyncio.sleep, 0)
-        time.sleep(1.0)                                                 # the loop runs f, then cancel
+        hold.set()
+        time.sleep(1.0)                                     # the loop runs the call's start, then cancel
     finally:
+        hold.set()
         log.removeHandler(keep)
     return [r for r in seen if r.exc_info and isinstance(r.exc_info[1], NameError)]
 
@@ -112,12 +115,16 @@ def test_a_ctrl_c_before_a_cluster_call_starts_prints_nothing_more(client):
         unfiltered = _ctrl_c_before_a_sync_call_starts(client)
     finally:
         log.addFilter(quiet_sync_cancel)
-    if not unfiltered:
-        pytest.skip("this distributed no longer logs the NameError: the filter can go")
-    assert "'future'" in str(unfiltered[0].exc_info[1])
-    other = logging.LogRecord("tornado.application", logging.ERROR, __file__, 1, "x", None,
-                              (ValueError, ValueError("future"), None))
-    assert quiet_sync_cancel(other)
+    import distributed
+    if not unfiltered and distributed.__version__ != "2026.11.0":
+        pytest.skip(f"distributed {distributed.__version__} no longer logs the NameError: the filter can go")
+    assert unfiltered and "'future'" in str(unfiltered[0].exc_info[1])
+    try:                                                    # a NameError of ours passes, even one of 'future'
+        future  # noqa: F821
+    except NameError as exc:
+        ours = logging.LogRecord("tornado.application", logging.ERROR, __file__, 1, "x", None,
+                                 (NameError, exc, exc.__traceback__))
+    assert quiet_sync_cancel(ours)
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ import signal
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 CONNECT_TIMEOUT = 5.0           # s to reach a --scheduler before giving up
 STALL_TIMEOUT = 600.0           # s without a finished run before a study reports the cluster stuck
@@ -69,9 +70,17 @@ def quiet_sync_cancel(record) -> bool:
     ``sync`` cancelling a call that a Ctrl-C interrupted before the call had started (distributed
     2026.11: its ``cancel`` reads a ``future`` not yet assigned, NameError, logged from the event loop
     into the terminal after the one line: 1 Ctrl-C of a sweep in 20).  The call is cancelled all the
-    same (it never started); every other record passes."""
+    same (it never started); every other record passes (a NameError of ours, however named, too).
+    Installed once per process on a global logger, it stays there after the client closes."""
     exc = record.exc_info[1] if record.exc_info else None
-    return not (isinstance(exc, NameError) and "'future'" in str(exc))
+    if not (isinstance(exc, NameError) and "'future'" in str(exc)):
+        return True
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    code = tb.tb_frame.f_code if tb is not None else None      # raised in distributed.utils' cancel itself
+    return not (code is not None and code.co_name == "cancel"
+                and Path(code.co_filename).parts[-2:] == ("distributed", "utils.py"))
 
 
 def start_client(workers: int | None = None, scheduler: str | None = None):
