@@ -19,11 +19,11 @@ class CtrlC:
     from a helper thread: a real SIGINT sent to the main thread (``signal.pthread_kill``, every
     ``REDELIVER_EVERY`` while it is pending), so that a blocking call the main thread is in (a pipe
     read from a forked worker, a ``waitpid``) returns and the handler runs at once; it raises there
-    unless the main thread is inside our own hook (then the next try does).  Should it land in a finalizer once more, it is dropped and
-    raised again, until it stops the command as at any other instant, and the half-written output is
-    removed.  It is also remembered (``pressed``), for ``cli.main`` to end a command as interrupted
-    should something have swallowed it all the same.  Outside the main thread (no signal handler can be
-    set there) it does nothing."""
+    unless the main thread is inside our own hook (then the next try does).  Should it land in a
+    finalizer once more, it is dropped and raised again, until it stops the command as at any other
+    instant, and the half-written output is removed.  It is also remembered (``pressed``), for
+    ``cli.main`` to end a command as interrupted should something have swallowed it all the same.
+    Outside the main thread (no signal handler can be set there) it does nothing."""
 
     def __init__(self):
         self.pressed, self._saved = False, None
